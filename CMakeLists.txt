@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.18)
+project(pfsinter LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET PETSc)
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-openmpi)
+find_package(MPI REQUIRED COMPONENTS C CXX)
+find_library(METIS_LIBRARY metis REQUIRED)
+find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
+
+# The library holds everything but the program entry points, so tests link the same code.
+# Options table and grid layout: shared by the solver and the contact-system code.
+add_library(pfsinter_base src/options.cpp src/grid.cpp)
+target_include_directories(pfsinter_base PUBLIC include)
+target_link_libraries(pfsinter_base PUBLIC PkgConfig::PETSC MPI::MPI_CXX)
+target_compile_options(pfsinter_base PRIVATE -Wall -Wextra)
+
+add_library(pfsinter_lib
+  src/params.cpp
+  src/scene.cpp
+  src/stencil.cpp
+  src/rhs.cpp
+  src/projection.cpp
+  src/stable_step.cpp
+  src/diagnostics.cpp
+  src/output.cpp
+  src/stepper.cpp
+  src/run.cpp
+)
+target_include_directories(pfsinter_lib PUBLIC include ${METIS_INCLUDE_DIR})
+target_link_libraries(pfsinter_lib PUBLIC pfsinter_base PkgConfig::PETSC PkgConfig::HDF5 MPI::MPI_CXX ${METIS_LIBRARY})
+target_compile_options(pfsinter_lib PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
+
+add_executable(pfsinter src/main.cpp)
+target_link_libraries(pfsinter PRIVATE pfsinter_lib)
+
+find_package(GTest REQUIRED)
+enable_testing()
+# MPI runs in tests: root needs the allow-run-as-root variables, 2 ranks may oversubscribe.
+set(PFS_MPIEXEC ${MPIEXEC_EXECUTABLE} --oversubscribe)
+function(pfs_add_mpi_test name nprocs)
+  add_test(NAME ${name} COMMAND ${PFS_MPIEXEC} -n ${nprocs} ${ARGN})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT
+    "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+endfunction()
+
+# The contact system (grain table, contact Mat, LSQR / linear fit) and its study tool.
+include(cmake/contacts.cmake OPTIONAL)
+
+add_subdirectory(tests)

@@ -1,0 +1,29 @@
+// Scalar diagnostics of a state (MODEL.md §7): solid amount, free energy, per-slot mass and
+// barycentre, neck size and centre distance of two particles.
+#pragma once
+#include <array>
+#include <vector>
+
+#include "pfsinter/rhs.hpp"
+#include "pfsinter/scene.hpp"
+
+namespace pfs {
+
+struct Diagnostics {
+  double solid_amount = 0;   // ∫c dV
+  double free_energy = 0;    // ∫[ε a + w/ε + χμ²/2] dV
+  double neck = 0;           // two particles: neck radius (2D: half width) at the mid plane
+  double centre_distance = 0;  // two particles: distance of the slot barycentres
+  double mu_solid_mean = 0;  // h_S-weighted mean of μ (Gibbs–Thomson checks)
+  double solid_volume = 0;   // ∫h_S dV
+  std::vector<double> slot_mass;                 // ∫φ_s dV
+  std::vector<std::array<double, 3>> slot_bary;  // ∫φ_s x dV / ∫φ_s dV
+};
+
+PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelParams& m, Vec Uloc,
+                                   RhsWork* w, Diagnostics* out);
+
+// Solid cross-section ∫(1 − φ_V) over the plane x = X (interpolated between cell columns).
+PetscErrorCode solid_cross_section(const Grid& g, Vec U, double X, double* area);
+
+}  // namespace pfs

@@ -1,0 +1,180 @@
+// Pure pointwise terms of the grand-potential multi-phase-field model (MODEL.md §2).
+// No PETSc, no grids. Phase vectors hold n = K+1 values: index 0 is the vapour V,
+// 1..K the grain slots. Each function is unit-tested against hand-derived values and
+// finite differences of its own energy (tests/test_model.cpp).
+#pragma once
+#include <cmath>
+
+#include "pfsinter/params.hpp"
+
+namespace pfs::model {
+
+constexpr int kVapour = 0;
+
+inline bool is_vapour(int a) { return a == kVapour; }
+
+inline double pair_gamma(const ModelParams& m, int a, int b) {
+  return (is_vapour(a) || is_vapour(b)) ? m.gamma_s : m.gamma_gb;
+}
+inline double pair_tau(const ModelParams& m, int a, int b) {
+  return (is_vapour(a) || is_vapour(b)) ? m.tau_s : m.tau_gb;
+}
+
+// Planar equilibrium profile of the obstacle potential, φ(x) = ½(1 + sin(4x/(πε))) for
+// |x| ≤ π²ε/8; x is the signed distance into the phase.
+inline double profile(double x, double eps) {
+  const double half = M_PI * M_PI * eps / 8.0;
+  if (x <= -half) return 0.0;
+  if (x >= half) return 1.0;
+  return 0.5 * (1.0 + std::sin(4.0 * x / (M_PI * eps)));
+}
+
+// Σφ and Σ_{a<b} φ_aφ_b, shared by h, w and their derivatives.
+struct Sums {
+  double s1 = 0, s2 = 0;
+};
+inline Sums sums(const double* phi, int n) {
+  Sums s;
+  double sq = 0;
+  for (int a = 0; a < n; ++a) {
+    s.s1 += phi[a];
+    sq += phi[a] * phi[a];
+  }
+  s.s2 = 0.5 * (s.s1 * s.s1 - sq);
+  return s;
+}
+// P_a = Σ_{b<c; b,c≠a} φ_bφ_c (independent of φ_a).
+inline double pairs_without(const Sums& s, double pa) { return s.s2 - pa * (s.s1 - pa); }
+
+// Interpolation h_a = 3φ_a² − 2φ_a³ + 2φ_a P_a (Σ_a h_a = 1 on the simplex).
+inline double h(const double* phi, int n, int a) {
+  const Sums s = sums(phi, n);
+  const double p = phi[a];
+  return 3 * p * p - 2 * p * p * p + 2 * p * pairs_without(s, p);
+}
+// ∂h_a/∂φ_g.
+inline double dh(const double* phi, int n, int a, int g) {
+  const Sums s = sums(phi, n);
+  const double p = phi[a];
+  if (a == g) return 6 * p - 6 * p * p + 2 * pairs_without(s, p);
+  return 2 * p * (s.s1 - p - phi[g]);
+}
+// h_S = Σ_grains h_a = 1 − h_V on the simplex; written out for off-simplex consistency.
+inline double h_solid(const double* phi, int n) {
+  double hs = 0;
+  for (int a = 1; a < n; ++a) hs += h(phi, n, a);
+  return hs;
+}
+inline double dh_solid(const double* phi, int n, int g) {
+  double d = 0;
+  for (int a = 1; a < n; ++a) d += dh(phi, n, a, g);
+  return d;
+}
+
+// Multi-obstacle w = (16/π²) Σ_{a<b} γ_ab φ_aφ_b + γ_t Σ_{a<b<c} φ_aφ_bφ_c.
+inline double w(const double* phi, int n, const ModelParams& m) {
+  double pair = 0, triple = 0;
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b) {
+      pair += pair_gamma(m, a, b) * phi[a] * phi[b];
+      for (int c = b + 1; c < n; ++c) triple += phi[a] * phi[b] * phi[c];
+    }
+  return 16.0 / (M_PI * M_PI) * pair + m.gamma_triple * triple;
+}
+inline double dw(const double* phi, int n, const ModelParams& m, int a) {
+  const Sums s = sums(phi, n);
+  double lin = 0;
+  for (int b = 0; b < n; ++b)
+    if (b != a) lin += pair_gamma(m, a, b) * phi[b];
+  return 16.0 / (M_PI * M_PI) * lin + m.gamma_triple * pairs_without(s, phi[a]);
+}
+
+// Parabolic grand potentials ψ_a(μ) = −χμ²/2 − c_a^eq μ and c_a(μ) = −∂ψ/∂μ.
+inline double c_eq(const ModelParams& m, int a) { return is_vapour(a) ? 0.0 : m.c_solid_eq; }
+inline double psi(const ModelParams& m, int a, double mu) {
+  return -0.5 * m.chi * mu * mu - c_eq(m, a) * mu;
+}
+inline double conc(const ModelParams& m, int a, double mu) { return c_eq(m, a) + m.chi * mu; }
+
+// c = Σ h_a c_a(μ) = c_S^eq h_S + χμ on the simplex, so μ follows from the stored c.
+inline double mu_from_c(const ModelParams& m, double c, double hs) {
+  return (c - m.c_solid_eq * hs) / m.chi;
+}
+inline double c_from_mu(const ModelParams& m, double mu, double hs) {
+  return m.c_solid_eq * hs + m.chi * mu;
+}
+
+// Chemical driving force Σ_b ψ_b(μ) ∂h_b/∂φ_a.
+inline double chem_force(const double* phi, int n, const ModelParams& m, double mu, int a) {
+  double f = 0;
+  for (int b = 0; b < n; ++b) f += psi(m, b, mu) * dh(phi, n, b, a);
+  return f;
+}
+
+// Mobility M = χ [D_vol h_S + D_s Σ_a 4φ_aφ_V + D_gb Σ_{a<b grains} 4φ_aφ_b] (option A).
+inline double mobility(const double* phi, int n, const ModelParams& m) {
+  double sg = 0, sq = 0;
+  for (int a = 1; a < n; ++a) {
+    sg += phi[a];
+    sq += phi[a] * phi[a];
+  }
+  const double surf = 4.0 * phi[kVapour] * sg;
+  const double gb = 2.0 * (sg * sg - sq);  // 4 Σ_{a<b} φ_aφ_b
+  return m.chi * (m.D_vol * h_solid(phi, n) + m.D_s * surf + m.D_gb * gb);
+}
+
+// τ(φ) = Σ τ_ab φ_aφ_b / Σ φ_aφ_b over pairs of the listed phases. Where the phases do not
+// overlap at the cell (a bulk cell next to an interface, φφ = 0), the plain mean over the
+// listed pairs is used [choice]: the limit is undefined there and any positive value keeps
+// the update finite.
+inline double tau(const double* phi, const int* list, int nlist, const ModelParams& m) {
+  double num = 0, den = 0, plain = 0;
+  int npairs = 0;
+  for (int i = 0; i < nlist; ++i)
+    for (int j = i + 1; j < nlist; ++j) {
+      const int a = list[i], b = list[j];
+      const double t = pair_tau(m, a, b), g = phi[a] * phi[b];
+      num += t * g;
+      den += g;
+      plain += t;
+      ++npairs;
+    }
+  if (npairs == 0) return m.tau_s;
+  if (den > 1e-12) return num / den;
+  return plain / npairs;
+}
+
+// Gradient energy of one cell face, a_f = Σ_{a<b} γ_ab q_ab², with the face-averaged φ̄ and
+// the face-normal difference g = (φ_n − φ_c)/Δx; q_ab = φ̄_a g_b − φ̄_b g_a. Summed over all
+// faces (each standing for one cell volume) it discretises ∫ Σ γ |q|² dV.
+inline double face_energy(const double* pc, const double* pn, int n, double dx,
+                          const ModelParams& m) {
+  double e = 0;
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b) {
+      const double q = 0.5 * (pc[a] + pn[a]) * (pn[b] - pc[b]) / dx -
+                       0.5 * (pc[b] + pn[b]) * (pn[a] - pc[a]) / dx;
+      e += pair_gamma(m, a, b) * q * q;
+    }
+  return e;
+}
+// ∂a_f/∂φ_{c,a} for the phases in `list` (phases zero on both sides contribute nothing),
+// added to grad[a]. Exact derivative of face_energy with respect to the cell-c values.
+inline void face_energy_grad_add(const double* pc, const double* pn, const int* list, int nlist,
+                                 double dx, const ModelParams& m, double* grad) {
+  for (int i = 0; i < nlist; ++i) {
+    const int a = list[i];
+    const double ma = 0.5 * (pc[a] + pn[a]), ga = (pn[a] - pc[a]) / dx;
+    double d = 0;
+    for (int j = 0; j < nlist; ++j) {
+      if (j == i) continue;
+      const int b = list[j];
+      const double mb = 0.5 * (pc[b] + pn[b]), gb = (pn[b] - pc[b]) / dx;
+      const double q = ma * gb - mb * ga;
+      d += 2.0 * pair_gamma(m, a, b) * q * (0.5 * gb + mb / dx);
+    }
+    grad[a] += d;
+  }
+}
+
+}  // namespace pfs::model

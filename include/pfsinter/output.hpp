@@ -1,0 +1,47 @@
+// The only place that writes files. Every file is written to a temporary name and renamed
+// into place, so a crash never leaves a half-written file under its final name.
+#pragma once
+#include <petscvec.h>
+
+#include <string>
+#include <vector>
+
+#include "pfsinter/grid.hpp"
+#include "pfsinter/params.hpp"
+
+namespace pfs {
+
+struct SeriesRow {
+  PetscInt step = 0;
+  double time = 0, dt = 0;
+  std::string limit;
+  double solid_amount = 0, mass_drift = 0, neck = 0, centre_distance = 0, free_energy = 0;
+};
+
+// Writes `text` to path atomically (rank-local; call on one rank).
+void write_file_atomic(const std::string& path, const std::string& text);
+
+class Output {
+ public:
+  // Creates the directory (throws InputError when it cannot be created or written).
+  void open(MPI_Comm comm, const std::string& dir, const Grid& g);
+  bool enabled() const { return !dir_.empty(); }
+  const std::string& dir() const { return dir_; }
+
+  // fields_<step>.h5 with phi_<s>, phi_vapour, mu, c as separate datasets; then the XDMF
+  // time series (fields.xmf) is rewritten.
+  PetscErrorCode write_fields(const Grid& g, const ModelParams& m, PetscInt step, double t, Vec U);
+  // timeseries.csv, rewritten with all rows so far.
+  void write_series(const SeriesRow& row);
+
+ private:
+  void write_xdmf(const Grid& g) const;
+  MPI_Comm comm_ = MPI_COMM_NULL;
+  int rank_ = 0;
+  std::string dir_;
+  std::vector<std::pair<double, std::string>> frames_;  // (time, file name)
+  std::vector<std::string> field_names_;
+  std::vector<SeriesRow> rows_;
+};
+
+}  // namespace pfs

@@ -1,0 +1,54 @@
+// Validated run parameters: the model's (MODEL.md §2) and the run's. Built once from the
+// options table; everything downstream reads these structs, never the options database.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "pfsinter/options.hpp"
+
+namespace pfs {
+
+// Nondimensional model parameters (paper's Table "params", MODEL.md §2).
+struct ModelParams {
+  double dx = 0.1;            // grid spacing
+  double eps = 0.4;           // interface parameter ε (= eps_cells · dx)
+  double gamma_s = 2.0;       // surface energy γ_αV
+  double gamma_gb = 1.0;      // grain-boundary energy γ_αβ
+  double gamma_triple = 10.0; // third-order obstacle γ_αβδ (suppresses ghost phases)
+  double chi = 0.126;         // ∂c/∂μ of the parabolic grand potentials
+  double tau_s = 0.08;        // surface kinetic coefficient τ_αV
+  double tau_gb = 8.0;        // grain-boundary kinetic coefficient τ_αβ
+  double D_vol = 1e-3, D_s = 169.0, D_gb = 55.0;  // diffusivities
+  double c_solid_eq = 1.0;    // c_S^eq (c_V^eq = 0)
+  double l0() const;          // GB width π²ε/8 used for A = V/l0
+};
+
+struct RunParams {
+  std::string scene = "two_particle";
+  int dim = 2;
+  double radius = 10;         // particle radius [voxels]
+  int n_particles = 4;        // chain length
+  int grid_n = 2;             // grid scene: grid_n^dim grains
+  double distance = 0;        // centre distance [voxels], 0 = 2R − π²ε/12
+  double padding = 0;         // vapour around the grains [voxels], 0 = automatic
+  int nx = 0, ny = 0, nz = 0; // grid size, 0 = from the scene
+  std::string mu_init = "gibbs_thomson";
+  std::string output;         // directory ("" = no output)
+  int output_interval = 100;  // steps between outputs
+  int monitor_interval = 100; // steps between log lines
+  double dt_factor = 1.0;     // fraction of the computed stable step
+  double ts_max_dt = 1e300;   // user cap on the step
+  double t_end = 0.02;        // default -ts_max_time
+};
+
+struct Params {
+  ModelParams model;
+  RunParams run;
+};
+
+std::vector<OptionSpec> pfsinter_option_table();
+
+// Reads and validates every option of the table (InputError on bad input).
+Params read_params(const Options& opts);
+
+}  // namespace pfs

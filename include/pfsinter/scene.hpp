@@ -1,0 +1,43 @@
+// Initial geometries (MODEL.md §6). A scene is a list of grains plus a domain; the number
+// of slots K follows from colouring the grains' proximity graph, never from a fixed cap.
+#pragma once
+#include <petscvec.h>
+
+#include <string>
+#include <vector>
+
+#include "pfsinter/grid.hpp"
+#include "pfsinter/params.hpp"
+
+namespace pfs {
+
+struct GrainSpec {
+  double centre[3] = {0, 0, 0};  // length units
+  double radius = 0;             // length units
+  int slot = 0;
+};
+
+struct Scene {
+  std::string kind;
+  int dim = 2;
+  PetscInt n[3] = {1, 1, 1};  // cells
+  std::vector<GrainSpec> grains;
+  int K = 0;
+  bool matrix = false;   // embedded: grain 0 fills the domain outside the others (no vapour)
+  bool planar = false;   // planar: grain 0 fills x < n[0]dx/2
+  double mu0 = 0;        // initial chemical potential
+  double t_end = 0.02;   // default end time of this scene
+};
+
+// Builds the scene from the parameters; throws InputError when it cannot be built
+// (grains outside the domain, overlapping so much that no GB profile exists, ...).
+Scene build_scene(const Params& p);
+
+// Greedy colouring of the grains' proximity graph: grains whose surfaces come closer than
+// `gap` get different slots. Returns K.
+int colour_grains(std::vector<GrainSpec>* grains, double gap);
+
+// Fills U (global vector of the grid) with the scene's fields.
+PetscErrorCode scene_initialise(const Scene& s, const Grid& g, const ModelParams& m, Vec U);
+
+}  // namespace pfs

@@ -1,0 +1,71 @@
+// Face neighbours of a cell on the ghosted local array, in one loop for 2D and 3D.
+// Faces at the domain boundary do not exist: that is the zero-flux condition.
+#pragma once
+#include <vector>
+
+#include "pfsinter/grid.hpp"
+#include "pfsinter/model.hpp"
+
+namespace pfs {
+
+struct FaceNeighbours {
+  int count = 0;
+  PetscInt idx[6];  // ghosted flat indices of the existing face neighbours
+  int dir[6];       // 0,1,2 = x,y,z
+};
+
+class Stencil {
+ public:
+  Stencil(const Grid& g, const Box& b) : g_(g), b_(b) {
+    stride_[0] = 1;
+    stride_[1] = b.gm[0];
+    stride_[2] = b.gm[0] * b.gm[1];
+  }
+  FaceNeighbours faces(PetscInt i, PetscInt j, PetscInt k) const {
+    FaceNeighbours f;
+    const PetscInt c = b_.gindex(i, j, k), ijk[3] = {i, j, k};
+    for (int d = 0; d < g_.dim; ++d) {
+      if (ijk[d] > 0) {
+        f.idx[f.count] = c - stride_[d];
+        f.dir[f.count++] = d;
+      }
+      if (ijk[d] < g_.N[d] - 1) {
+        f.idx[f.count] = c + stride_[d];
+        f.dir[f.count++] = d;
+      }
+    }
+    return f;
+  }
+  PetscInt stride(int d) const { return stride_[d]; }
+
+ private:
+  const Grid& g_;
+  const Box& b_;
+  PetscInt stride_[3];
+};
+
+// Per ghosted cell: the full phase vector (vapour first), μ and the mobility M.
+struct CellCache {
+  int n = 0;                  // phases per cell, K+1
+  std::vector<double> phase;  // [cell*n + a]
+  std::vector<double> mu, mob;
+  const double* phases(PetscInt cell) const { return &phase[cell * n]; }
+};
+
+// Fills the cache from a ghosted local state array (layout of grid.hpp).
+void fill_cell_cache(const Grid& g, const Box& b, const ModelParams& m, const PetscScalar* u,
+                     CellCache* cache);
+
+// Phases non-zero at the cell or at a face neighbour: the locally active set.
+int active_phases(const CellCache& cc, PetscInt cell, const FaceNeighbours& f, int* list);
+
+// φ_V = 1 − Σ slots, with the round-off of the sum snapped to 0 so that grain interiors
+// do not carry a spurious active vapour.
+inline double vapour_fraction(const PetscScalar* slots, int K) {
+  double s = 0;
+  for (int a = 0; a < K; ++a) s += slots[a];
+  const double v = 1.0 - s;
+  return (v < 1e-14 && v > -1e-14) ? 0.0 : v;
+}
+
+}  // namespace pfs

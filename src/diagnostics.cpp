@@ -1,0 +1,99 @@
+#include "pfsinter/diagnostics.hpp"
+
+#include <cmath>
+
+#include "pfsinter/model.hpp"
+
+namespace pfs {
+
+PetscErrorCode solid_cross_section(const Grid& g, Vec U, double X, double* area) {
+  PetscFunctionBeginUser;
+  Box b;
+  PetscCall(grid_box(g, &b));
+  const PetscScalar* u;
+  PetscCall(VecGetArrayRead(U, &u));
+  // Columns i0 and i0+1 bracket X (cell centres at (i + ½)Δx).
+  const double xi = X / g.dx - 0.5;
+  const PetscInt i0 = static_cast<PetscInt>(std::floor(xi));
+  const double f = xi - static_cast<double>(i0);
+  const double dA = g.dim == 2 ? g.dx : g.dx * g.dx;
+  double loc = 0;
+  for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
+    for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
+      for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
+        double wgt = 0;
+        if (i == i0) wgt = 1.0 - f;
+        else if (i == i0 + 1) wgt = f;
+        else continue;
+        const PetscScalar* uc = u + b.oindex(i, j, k) * g.dof();
+        loc += wgt * (1.0 - vapour_fraction(uc, g.K)) * dA;
+      }
+  PetscCall(VecRestoreArrayRead(U, &u));
+  PetscCallMPI(MPI_Allreduce(&loc, area, 1, MPI_DOUBLE, MPI_SUM, PetscObjectComm((PetscObject)U)));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelParams& m, Vec Uloc,
+                                   RhsWork* w, Diagnostics* out) {
+  PetscFunctionBeginUser;
+  double omega;
+  PetscCall(discrete_energies(g, m, Uloc, &omega, &out->free_energy, w));
+  Box b;
+  PetscCall(grid_box(g, &b));
+  const PetscScalar* u;
+  PetscCall(VecGetArrayRead(Uloc, &u));
+  const CellCache& cc = w->cache;  // filled by discrete_energies from the same state
+  const int K = g.K, n = K + 1;
+  // Local sums: [c, h_S, h_S μ, then per slot mass, mx, my, mz].
+  std::vector<double> loc(3 + 4 * K, 0.0), glob(3 + 4 * K);
+  for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
+    for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
+      for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
+        const PetscInt c = b.gindex(i, j, k);
+        const double* p = cc.phases(c);
+        const double hs = model::h_solid(p, n);
+        loc[0] += u[c * g.dof() + g.conc()];
+        loc[1] += hs;
+        loc[2] += hs * cc.mu[c];
+        const double x[3] = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
+        for (int q = 0; q < K; ++q) {
+          loc[3 + 4 * q] += p[1 + q];
+          for (int d = 0; d < 3; ++d) loc[4 + 4 * q + d] += p[1 + q] * x[d];
+        }
+      }
+  PetscCall(VecRestoreArrayRead(Uloc, &u));
+  PetscCallMPI(MPI_Allreduce(loc.data(), glob.data(), static_cast<int>(loc.size()), MPI_DOUBLE,
+                             MPI_SUM, PetscObjectComm((PetscObject)g.da)));
+  const double dv = g.cell_volume();
+  out->solid_amount = glob[0] * dv;
+  out->solid_volume = glob[1] * dv;
+  out->mu_solid_mean = glob[1] > 0 ? glob[2] / glob[1] : 0.0;
+  out->slot_mass.assign(K, 0.0);
+  out->slot_bary.assign(K, {0, 0, 0});
+  for (int q = 0; q < K; ++q) {
+    const double mass = glob[3 + 4 * q];
+    out->slot_mass[q] = mass * dv;
+    for (int d = 0; d < 3; ++d) out->slot_bary[q][d] = mass > 0 ? glob[4 + 4 * q + d] / mass : 0.0;
+  }
+  out->neck = NAN;
+  out->centre_distance = NAN;
+  if (s.kind == "two_particle" && K == 2) {
+    double d2 = 0;
+    for (int d = 0; d < 3; ++d) {
+      const double e = out->slot_bary[1][d] - out->slot_bary[0][d];
+      d2 += e * e;
+    }
+    out->centre_distance = std::sqrt(d2);
+    const double X = 0.5 * (out->slot_bary[0][0] + out->slot_bary[1][0]);
+    Vec U;
+    PetscCall(DMGetGlobalVector(g.da, &U));
+    PetscCall(DMLocalToGlobal(g.da, Uloc, INSERT_VALUES, U));
+    double area;
+    PetscCall(solid_cross_section(g, U, X, &area));
+    PetscCall(DMRestoreGlobalVector(g.da, &U));
+    out->neck = g.dim == 2 ? 0.5 * area : std::sqrt(area / M_PI);
+  }
+  PetscFunctionReturn(0);
+}
+
+}  // namespace pfs

@@ -1,0 +1,190 @@
+#include "pfsinter/output.hpp"
+
+#include <petscviewerhdf5.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "pfsinter/model.hpp"
+#include "pfsinter/stencil.hpp"
+
+namespace pfs {
+
+void write_file_atomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  FILE* f = std::fopen(tmp.c_str(), "w");
+  if (!f) throw InputError("cannot write '" + tmp + "': " + std::strerror(errno));
+  const size_t n = std::fwrite(text.data(), 1, text.size(), f);
+  const bool ok = n == text.size() && std::fflush(f) == 0 && fsync(fileno(f)) == 0;
+  const bool closed = std::fclose(f) == 0;
+  if (!ok || !closed) {
+    std::remove(tmp.c_str());
+    throw InputError("cannot write '" + path + "': " + std::strerror(errno));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw InputError("cannot rename '" + tmp + "' to '" + path + "': " + std::strerror(errno));
+  }
+}
+
+namespace {
+
+void make_dirs(const std::string& dir) {
+  std::string partial;
+  std::stringstream ss(dir);
+  std::string part;
+  if (!dir.empty() && dir[0] == '/') partial = "/";
+  while (std::getline(ss, part, '/')) {
+    if (part.empty()) continue;
+    partial += part + "/";
+    if (mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST)
+      throw InputError("option -output: cannot create directory '" + partial + "': " +
+                       std::strerror(errno));
+  }
+  if (access(dir.c_str(), W_OK) != 0)
+    throw InputError("option -output: directory '" + dir + "' is not writable");
+}
+
+std::string step_name(PetscInt step) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "fields_%08lld.h5", static_cast<long long>(step));
+  return buf;
+}
+
+}  // namespace
+
+void Output::open(MPI_Comm comm, const std::string& dir, const Grid& g) {
+  comm_ = comm;
+  MPI_Comm_rank(comm, &rank_);
+  dir_ = dir;
+  if (dir_.empty()) return;
+  // Rank 0 creates; every rank learns whether it worked, so all fail together.
+  std::string err;
+  if (rank_ == 0) {
+    try {
+      make_dirs(dir_);
+    } catch (const InputError& e) {
+      err = e.what();
+    }
+  }
+  int len = static_cast<int>(err.size());
+  MPI_Bcast(&len, 1, MPI_INT, 0, comm);
+  err.resize(len);
+  MPI_Bcast(err.data(), len, MPI_CHAR, 0, comm);
+  if (!err.empty()) throw InputError(err);
+  field_names_.clear();
+  for (int s = 0; s < g.K; ++s) field_names_.push_back("phi_" + std::to_string(s));
+  field_names_.push_back("phi_vapour");
+  field_names_.push_back("mu");
+  field_names_.push_back("c");
+}
+
+PetscErrorCode Output::write_fields(const Grid& g, const ModelParams& m, PetscInt step, double t,
+                                    Vec U) {
+  PetscFunctionBeginUser;
+  if (dir_.empty()) PetscFunctionReturn(0);
+  const std::string name = step_name(step), path = dir_ + "/" + name, tmp = path + ".tmp";
+  DM da1;
+  Vec f;
+  PetscCall(DMDACreateCompatibleDMDA(g.da, 1, &da1));
+  PetscCall(DMCreateGlobalVector(da1, &f));
+  PetscViewer v;
+  PetscCall(PetscViewerHDF5Open(comm_, tmp.c_str(), FILE_MODE_WRITE, &v));
+  const int K = g.K, n = K + 1, dof = g.dof();
+  PetscInt nloc;
+  PetscCall(VecGetLocalSize(f, &nloc));
+  std::vector<double> ph(n);
+  for (size_t q = 0; q < field_names_.size(); ++q) {
+    const PetscScalar* u;
+    PetscScalar* a;
+    PetscCall(VecGetArrayRead(U, &u));
+    PetscCall(VecGetArray(f, &a));
+    for (PetscInt c = 0; c < nloc; ++c) {
+      const PetscScalar* uc = u + c * dof;
+      if (q < static_cast<size_t>(K)) {
+        a[c] = uc[g.slot(static_cast<int>(q))];
+        continue;
+      }
+      ph[0] = vapour_fraction(uc, K);
+      for (int s = 0; s < K; ++s) ph[1 + s] = uc[g.slot(s)];
+      if (q == static_cast<size_t>(K)) a[c] = ph[0];
+      else if (q == static_cast<size_t>(K) + 1)
+        a[c] = model::mu_from_c(m, uc[g.conc()], model::h_solid(ph.data(), n));
+      else a[c] = uc[g.conc()];
+    }
+    PetscCall(VecRestoreArrayRead(U, &u));
+    PetscCall(VecRestoreArray(f, &a));
+    PetscCall(PetscObjectSetName((PetscObject)f, field_names_[q].c_str()));
+    PetscCall(VecView(f, v));
+  }
+  PetscCall(PetscViewerHDF5WriteAttribute(v, nullptr, "time", PETSC_DOUBLE, &t));
+  PetscCall(PetscViewerDestroy(&v));
+  PetscCall(VecDestroy(&f));
+  PetscCall(DMDestroy(&da1));
+  PetscCallMPI(MPI_Barrier(comm_));
+  int ok = 1;
+  if (rank_ == 0 && std::rename(tmp.c_str(), path.c_str()) != 0) ok = 0;
+  PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm_));
+  if (!ok) throw InputError("cannot rename '" + tmp + "' into place");
+  frames_.emplace_back(t, name);
+  if (rank_ == 0) write_xdmf(g);
+  PetscFunctionReturn(0);
+}
+
+void Output::write_xdmf(const Grid& g) const {
+  std::ostringstream o;
+  o.precision(17);
+  // Cell data on a co-rectilinear mesh: node dimensions are cells + 1, slowest index first.
+  std::ostringstream dims, cdims, origin, spacing;
+  if (g.dim == 3) {
+    dims << g.N[2] + 1 << " " << g.N[1] + 1 << " " << g.N[0] + 1;
+    cdims << g.N[2] << " " << g.N[1] << " " << g.N[0];
+    origin << "0 0 0";
+    spacing << g.dx << " " << g.dx << " " << g.dx;
+  } else {
+    dims << g.N[1] + 1 << " " << g.N[0] + 1;
+    cdims << g.N[1] << " " << g.N[0];
+    origin << "0 0";
+    spacing << g.dx << " " << g.dx;
+  }
+  const char* topo = g.dim == 3 ? "3DCoRectMesh" : "2DCoRectMesh";
+  const char* geo = g.dim == 3 ? "ORIGIN_DXDYDZ" : "ORIGIN_DXDY";
+  const int nd = g.dim;
+  o << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
+    << "<Grid Name=\"fields\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const auto& fr : frames_) {
+    o << " <Grid Name=\"mesh\" GridType=\"Uniform\">\n  <Time Value=\"" << fr.first << "\"/>\n"
+      << "  <Topology TopologyType=\"" << topo << "\" Dimensions=\"" << dims.str() << "\"/>\n"
+      << "  <Geometry GeometryType=\"" << geo << "\">\n"
+      << "   <DataItem Format=\"XML\" Dimensions=\"" << nd << "\">" << origin.str() << "</DataItem>\n"
+      << "   <DataItem Format=\"XML\" Dimensions=\"" << nd << "\">" << spacing.str() << "</DataItem>\n"
+      << "  </Geometry>\n";
+    for (const auto& f : field_names_)
+      o << "  <Attribute Name=\"" << f << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
+        << "   <DataItem Format=\"HDF\" NumberType=\"Float\" Precision=\"8\" Dimensions=\""
+        << cdims.str() << "\">" << fr.second << ":/" << f << "</DataItem>\n  </Attribute>\n";
+    o << " </Grid>\n";
+  }
+  o << "</Grid>\n</Domain>\n</Xdmf>\n";
+  write_file_atomic(dir_ + "/fields.xmf", o.str());
+}
+
+void Output::write_series(const SeriesRow& row) {
+  if (dir_.empty()) return;
+  rows_.push_back(row);
+  if (rank_ != 0) return;
+  std::ostringstream o;
+  o.precision(17);
+  o << "step,time,dt,dt_limit,solid_amount,mass_drift,neck,centre_distance,free_energy\n";
+  for (const auto& r : rows_)
+    o << r.step << "," << r.time << "," << r.dt << "," << r.limit << "," << r.solid_amount << ","
+      << r.mass_drift << "," << r.neck << "," << r.centre_distance << "," << r.free_energy << "\n";
+  write_file_atomic(dir_ + "/timeseries.csv", o.str());
+}
+
+}  // namespace pfs

@@ -1,0 +1,90 @@
+#include "pfsinter/params.hpp"
+
+#include <cmath>
+
+namespace pfs {
+
+double ModelParams::l0() const { return M_PI * M_PI * eps / 8.0; }
+
+std::vector<OptionSpec> pfsinter_option_table() {
+  using T = OptType;
+  const double inf = 1e300;
+  return {
+      {"scene", T::Choice, "two_particle", 0, 0, "",
+       "initial geometry: two sintering particles, a chain of discs, a grid of discs, one "
+       "isolated particle, a circular grain inside another (no vapour), or a planar interface",
+       {"two_particle", "chain", "grid", "single", "embedded", "planar"}},
+      {"dim", T::Int, "2", 2, 3, "", "spatial dimension of the grid"},
+      {"radius", T::Real, "10", 2, 512, "voxels", "particle radius"},
+      {"n_particles", T::Int, "4", 1, 4096, "", "number of discs in the chain scene"},
+      {"grid_n", T::Int, "2", 1, 64, "", "grains per direction in the grid scene"},
+      {"distance", T::Real, "0", 0, inf, "voxels",
+       "centre distance of neighbouring particles; 0 = 2R - pi^2 eps/12 (a GB from t = 0)"},
+      {"padding", T::Real, "0", 0, inf, "voxels",
+       "vapour between grains and domain boundary; 0 = interface width + 4 voxels"},
+      {"nx", T::Int, "0", 0, 1 << 20, "cells", "grid cells in x; 0 = fitted to the scene"},
+      {"ny", T::Int, "0", 0, 1 << 20, "cells", "grid cells in y; 0 = fitted to the scene"},
+      {"nz", T::Int, "0", 0, 1 << 20, "cells", "grid cells in z (3D); 0 = fitted to the scene"},
+      {"mu_init", T::Choice, "gibbs_thomson", 0, 0, "",
+       "initial chemical potential: gamma_s (d-1)/R, or zero", {"gibbs_thomson", "zero"}},
+      {"output", T::String, "", 0, 0, "", "output directory (created); empty = no output"},
+      {"output_interval", T::Int, "100", 1, 1e9, "steps", "steps between field outputs"},
+      {"monitor_interval", T::Int, "100", 1, 1e9, "steps", "steps between progress lines"},
+      {"dt_factor", T::Real, "1", 1e-6, 100, "",
+       "time step as a fraction of the computed explicit stable step"},
+      {"ts_max_dt", T::Real, "1e300", 1e-300, inf, "t0", "upper bound on the time step"},
+      {"dx", T::Real, "0.1", 1e-6, 1e6, "l0", "grid spacing"},
+      {"eps_cells", T::Real, "4", 1, 64, "cells", "interface parameter eps in grid cells"},
+      {"gamma_s", T::Real, "2", 1e-12, 1e6, "E_s0", "surface energy"},
+      {"gamma_gb", T::Real, "1", 0, 1e6, "E_s0", "grain-boundary energy"},
+      {"gamma_triple", T::Real, "10", 0, 1e9, "E_s0", "third-order obstacle coefficient"},
+      {"chi", T::Real, "0.126", 1e-12, 1e6, "", "dc/dmu of the parabolic grand potentials"},
+      {"tau_s", T::Real, "0.08", 1e-12, 1e12, "", "surface kinetic coefficient"},
+      {"tau_gb", T::Real, "8", 1e-12, 1e12, "", "grain-boundary kinetic coefficient"},
+      {"D_vol", T::Real, "1e-3", 0, 1e12, "D0", "volume diffusivity"},
+      {"D_s", T::Real, "169", 0, 1e12, "D0", "surface diffusivity"},
+      {"D_gb", T::Real, "55", 0, 1e12, "D0", "grain-boundary diffusivity"},
+      {"allow_unused_options", T::Flag, "false", 0, 0, "",
+       "do not fail on options that nothing reads"},
+  };
+}
+
+Params read_params(const Options& o) {
+  Params p;
+  RunParams& r = p.run;
+  r.scene = o.choice("scene");
+  r.dim = static_cast<int>(o.integer("dim"));
+  r.radius = o.real("radius");
+  r.n_particles = static_cast<int>(o.integer("n_particles"));
+  r.grid_n = static_cast<int>(o.integer("grid_n"));
+  r.distance = o.real("distance");
+  r.padding = o.real("padding");
+  r.nx = static_cast<int>(o.integer("nx"));
+  r.ny = static_cast<int>(o.integer("ny"));
+  r.nz = static_cast<int>(o.integer("nz"));
+  r.mu_init = o.choice("mu_init");
+  r.output = o.str("output");
+  r.output_interval = static_cast<int>(o.integer("output_interval"));
+  r.monitor_interval = static_cast<int>(o.integer("monitor_interval"));
+  r.dt_factor = o.real("dt_factor");
+  r.ts_max_dt = o.real("ts_max_dt");
+  o.flag("allow_unused_options");
+
+  ModelParams& m = p.model;
+  m.dx = o.real("dx");
+  m.eps = o.real("eps_cells") * m.dx;
+  m.gamma_s = o.real("gamma_s");
+  m.gamma_gb = o.real("gamma_gb");
+  m.gamma_triple = o.real("gamma_triple");
+  m.chi = o.real("chi");
+  m.tau_s = o.real("tau_s");
+  m.tau_gb = o.real("tau_gb");
+  m.D_vol = o.real("D_vol");
+  m.D_s = o.real("D_s");
+  m.D_gb = o.real("D_gb");
+  if (r.dim == 2 && o.is_set("nz") && r.nz > 1)
+    throw InputError("option -nz = " + std::to_string(r.nz) + " needs -dim 3");
+  return p;
+}
+
+}  // namespace pfs

@@ -1,0 +1,114 @@
+#include "pfsinter/rhs.hpp"
+
+#include <vector>
+
+#include "pfsinter/model.hpp"
+
+namespace pfs {
+
+void cell_forces(const CellCache& cc, PetscInt cell, const FaceNeighbours& f, const int* active,
+                 int na, double dx, const ModelParams& m, double* force) {
+  const int n = cc.n;
+  const double* pc = cc.phases(cell);
+  double grad[64];
+  std::vector<double> big;
+  double* gr = grad;
+  if (n > 64) {
+    big.assign(n, 0.0);
+    gr = big.data();
+  }
+  for (int i = 0; i < na; ++i) gr[active[i]] = 0.0;
+  for (int q = 0; q < f.count; ++q)
+    model::face_energy_grad_add(pc, cc.phases(f.idx[q]), active, na, dx, m, gr);
+  const double mu = cc.mu[cell];
+  for (int i = 0; i < na; ++i) {
+    const int a = active[i];
+    force[i] = -m.eps * gr[a] - model::dw(pc, n, m, a) / m.eps - model::chem_force(pc, n, m, mu, a);
+  }
+}
+
+PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, RhsWork* w) {
+  PetscFunctionBeginUser;
+  Box b;
+  PetscCall(grid_box(g, &b));
+  const PetscScalar* u;
+  PetscScalar* fa;
+  PetscCall(VecGetArrayRead(Uloc, &u));
+  PetscCall(VecGetArray(F, &fa));
+  fill_cell_cache(g, b, m, u, &w->cache);
+  const CellCache& cc = w->cache;
+  const Stencil st(g, b);
+  const int K = g.K, n = K + 1, dof = g.dof();
+  std::vector<int> active(n);
+  std::vector<double> force(n);
+  const double inv_dx2 = 1.0 / (g.dx * g.dx);
+  for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
+    for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
+      for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
+        const PetscInt c = b.gindex(i, j, k);
+        PetscScalar* out = fa + b.oindex(i, j, k) * dof;
+        const FaceNeighbours f = st.faces(i, j, k);
+        for (int s = 0; s < K; ++s) out[g.slot(s)] = 0.0;
+        // Phase fields: forces, minus their mean over the active phases (λ), over τε.
+        const int na = active_phases(cc, c, f, active.data());
+        if (na > 1) {
+          cell_forces(cc, c, f, active.data(), na, g.dx, m, force.data());
+          double lambda = 0;
+          for (int q = 0; q < na; ++q) lambda += force[q];
+          lambda /= na;
+          const double inv_te = 1.0 / (model::tau(cc.phases(c), active.data(), na, m) * m.eps);
+          for (int q = 0; q < na; ++q)
+            if (!model::is_vapour(active[q]))
+              out[g.slot(active[q] - 1)] = (force[q] - lambda) * inv_te;
+        }
+        // Solid amount: ∂c/∂t = ∇·(M∇μ) as a sum of face fluxes, so ∫c is exact.
+        double dc = 0;
+        for (int q = 0; q < f.count; ++q) {
+          const PetscInt nb = f.idx[q];
+          dc += 0.5 * (cc.mob[c] + cc.mob[nb]) * (cc.mu[nb] - cc.mu[c]);
+        }
+        out[g.conc()] = dc * inv_dx2;
+      }
+  PetscCall(VecRestoreArrayRead(Uloc, &u));
+  PetscCall(VecRestoreArray(F, &fa));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode discrete_energies(const Grid& g, const ModelParams& m, Vec Uloc,
+                                 double* grand_potential, double* free_energy, RhsWork* w) {
+  PetscFunctionBeginUser;
+  Box b;
+  PetscCall(grid_box(g, &b));
+  const PetscScalar* u;
+  PetscCall(VecGetArrayRead(Uloc, &u));
+  fill_cell_cache(g, b, m, u, &w->cache);
+  PetscCall(VecRestoreArrayRead(Uloc, &u));
+  const CellCache& cc = w->cache;
+  const Stencil st(g, b);
+  const int n = g.K + 1;
+  double grad_e = 0, bulk_w = 0, bulk_psi = 0, bulk_f = 0;
+  for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
+    for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
+      for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
+        const PetscInt c = b.gindex(i, j, k), ijk[3] = {i, j, k};
+        const double* pc = cc.phases(c);
+        // Each face once: the one towards +x, +y, +z.
+        for (int d = 0; d < g.dim; ++d)
+          if (ijk[d] < g.N[d] - 1)
+            grad_e += model::face_energy(pc, cc.phases(c + st.stride(d)), n, g.dx, m);
+        bulk_w += model::w(pc, n, m);
+        const double mu = cc.mu[c];
+        for (int a = 0; a < n; ++a) bulk_psi += model::h(pc, n, a) * model::psi(m, a, mu);
+        bulk_f += 0.5 * m.chi * mu * mu;
+      }
+  const double dv = g.cell_volume();
+  double loc[2] = {dv * (m.eps * grad_e + bulk_w / m.eps + bulk_psi),
+                   dv * (m.eps * grad_e + bulk_w / m.eps + bulk_f)};
+  double glob[2];
+  PetscCallMPI(MPI_Allreduce(loc, glob, 2, MPI_DOUBLE, MPI_SUM, PetscObjectComm((PetscObject)g.da)));
+  *grand_potential = glob[0];
+  *free_energy = glob[1];
+  PetscFunctionReturn(0);
+}
+
+}  // namespace pfs
