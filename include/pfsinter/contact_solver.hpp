@@ -1,0 +1,67 @@
+// The contact system C u_d = Δu_d (MODEL.md §5.3): LSQR on the distributed Mat and the
+// linear-fit shortcut, both followed by momentum conservation per connected component.
+#pragma once
+#include <petscksp.h>
+
+#include <string>
+#include <vector>
+
+#include "pfsinter/contacts.hpp"
+
+namespace pfs {
+
+enum class DisplacementMethod { Lsqr, Linear, Both };
+// "lsqr" | "linear" | "both"; throws InputError otherwise.
+DisplacementMethod parse_displacement_method(const std::string& s);
+
+struct Displacements {
+  int dim = 3;
+  DisplacementMethod method = DisplacementMethod::Both;
+  std::vector<Vec3> lsqr, linear;  // per grain, replicated (empty when not computed)
+  std::array<PetscInt, 3> lsqr_iterations = {0, 0, 0};
+  std::array<double, 3> lsqr_seconds = {0, 0, 0}, linear_seconds = {0, 0, 0};
+  std::array<double, 3> slope = {0, 0, 0};        // m_d of the linear fit
+  std::array<double, 3> rmse = {0, 0, 0}, rrmse = {0, 0, 0};  // only for Both
+  // The displacement the time loop uses: LSQR unless only the linear fit was asked for.
+  const std::vector<Vec3>& used() const { return method == DisplacementMethod::Linear ? linear : lsqr; }
+};
+
+// Owns C (B×N, MPIAIJ), the KSP (prefix "contact_", type lsqr, pc none) and the vectors.
+// build() once per contact set, solve() per right-hand side.
+class ContactSolver {
+ public:
+  explicit ContactSolver(MPI_Comm comm) : comm_(comm) {}
+  ~ContactSolver();
+  ContactSolver(const ContactSolver&) = delete;
+  ContactSolver& operator=(const ContactSolver&) = delete;
+
+  PetscErrorCode build(const GrainTable& t, const ContactSet& c, const Ownership& own);
+  PetscErrorCode solve(const GrainTable& t, const ContactSet& c, DisplacementMethod m,
+                       Displacements* out);
+  Mat matrix() const { return C_; }
+
+ private:
+  PetscErrorCode destroy();
+  PetscErrorCode solve_lsqr(const GrainTable& t, const ContactSet& c, Displacements* out);
+  PetscErrorCode solve_lsqr_dim(const ContactSet& c, int d, std::vector<double>* u, PetscInt* its);
+  PetscErrorCode solve_linear(const GrainTable& t, const ContactSet& c, Displacements* out);
+
+  MPI_Comm comm_;
+  Mat C_ = nullptr;
+  KSP ksp_ = nullptr;
+  Vec x_ = nullptr, b_ = nullptr, xall_ = nullptr;
+  VecScatter toall_ = nullptr;
+  Ownership own_;
+};
+
+// Subtracts the mass-weighted mean of u_d per connected component (momentum); grains of
+// one-grain components are set to zero (no contacts: they do not move).
+void remove_component_mean(const GrainTable& t, std::vector<double>* u);
+// Coordinate d of the mass-weighted centre of every grain's component (indexed by grain):
+// the x_m of the linear fit, per component so that each one conserves its own momentum.
+std::vector<double> component_centres(const GrainTable& t, int d);
+// RMSE = sqrt(mean (a−b)²) and RRMSE = RMSE / (max a − min a) (0 when both vanish).
+void rmse_rrmse(const std::vector<Vec3>& a, const std::vector<Vec3>& b, int d, double* rmse,
+                double* rrmse);
+
+}  // namespace pfs

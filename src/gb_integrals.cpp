@@ -1,0 +1,165 @@
+#include "pfsinter/gb_integrals.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <utility>
+
+namespace pfs {
+
+double gb_l0(double eps) { return M_PI * M_PI * eps / 8.0; }
+
+double gb_l0_truncated(double eps, double g_T) {
+  const double th = std::acos(2.0 * std::sqrt(g_T));
+  return M_PI * eps / 4.0 * (th + 0.5 * std::sin(2.0 * th));
+}
+
+PetscErrorCode gb_jump_dm(const Grid& g, DM* dm1) {
+  PetscFunctionBeginUser;
+  PetscCall(DMDACreateCompatibleDMDA(g.da, 1, dm1));
+  PetscFunctionReturn(0);
+}
+
+namespace {
+
+// Partial sums of one pair on one rank; packed as 9 doubles for the exchange.
+struct PairSum {
+  double V = 0.0;
+  double J[3] = {0, 0, 0};   // Σ w s n̂ dV
+  double nb[3] = {0, 0, 0};  // Σ w n̂ dV
+};
+using PairMap = std::map<std::pair<PetscInt, PetscInt>, PairSum>;
+constexpr int kPacked = 9;
+
+// Ghosted view of the state: value of slot s at global cell (i, j, k).
+struct StateView {
+  const Grid& g;
+  const Box& b;
+  const PetscScalar* a;
+  double at(PetscInt i, PetscInt j, PetscInt k, int s) const {
+    return a[b.gindex(i, j, k) * g.dof() + g.slot(s)];
+  }
+};
+
+// ∇(φ_s − φ_t) by central differences; a neighbour outside the domain is the mirror image of
+// the cell itself (zero-flux boundary), so the one-sided difference is halved there.
+Vec3 grad_difference(const StateView& v, PetscInt i, PetscInt j, PetscInt k, int s, int t) {
+  Vec3 gr = {0, 0, 0};
+  const PetscInt c[3] = {i, j, k};
+  for (int d = 0; d < v.g.dim; ++d) {
+    PetscInt lo[3] = {i, j, k}, hi[3] = {i, j, k};
+    lo[d] = std::max<PetscInt>(c[d] - 1, 0);
+    hi[d] = std::min<PetscInt>(c[d] + 1, v.g.N[d] - 1);
+    const double fh = v.at(hi[0], hi[1], hi[2], s) - v.at(hi[0], hi[1], hi[2], t);
+    const double fl = v.at(lo[0], lo[1], lo[2], s) - v.at(lo[0], lo[1], lo[2], t);
+    gr[d] = (fh - fl) / (2.0 * v.g.dx);
+  }
+  return gr;
+}
+
+// Adds one GB cell of the pair (grain ga in slot s, grain gb in slot t) to the sums.
+void add_gb_cell(const StateView& v, PetscInt i, PetscInt j, PetscInt k, int s, int t,
+                 PetscInt ga, PetscInt gb, double w, double jump, PairMap* sums) {
+  if (ga > gb) std::swap(ga, gb), std::swap(s, t);  // orient from the lower id
+  const Vec3 gr = grad_difference(v, i, j, k, s, t);
+  const double len = std::sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]);
+  PairSum& p = (*sums)[{ga, gb}];
+  const double dv = v.g.cell_volume();
+  p.V += w * dv;
+  if (len == 0.0) return;  // no direction here: counts in V only
+  for (int d = 0; d < 3; ++d) {
+    const double n = -gr[d] / len;
+    p.J[d] += w * jump * n * dv;
+    p.nb[d] += w * n * dv;
+  }
+}
+
+// Sweeps the owned cells: every slot pair with φ_sφ_t ≥ g_T is a GB cell of their grains.
+PetscErrorCode local_gb_sums(const Grid& g, const StateView& v, const PetscScalar* jump,
+                             const GrainTable& t, double g_T, PairMap* sums) {
+  PetscFunctionBeginUser;
+  const auto by = grains_by_slot(t, g.K);
+  const Box& b = v.b;
+  std::vector<int> act;
+  std::vector<PetscInt> grain(static_cast<size_t>(g.K));
+  for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
+    for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
+      for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
+        act.clear();
+        for (int s = 0; s < g.K; ++s)
+          if (v.at(i, j, k, s) >= g_T) act.push_back(s);  // φ_sφ_t ≥ g_T needs φ_s ≥ g_T
+        if (act.size() < 2) continue;
+        const Vec3 p = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
+        for (int s : act) grain[s] = nearest_grain(t, by[static_cast<size_t>(s)], p);
+        const double sj = jump ? jump[b.oindex(i, j, k)] : 0.0;
+        for (size_t x = 0; x < act.size(); ++x)
+          for (size_t y = x + 1; y < act.size(); ++y) {
+            const int s = act[x], u = act[y];
+            const double gg = v.at(i, j, k, s) * v.at(i, j, k, u);
+            if (gg < g_T || grain[s] < 0 || grain[u] < 0) continue;
+            add_gb_cell(v, i, j, k, s, u, grain[s], grain[u], 4.0 * gg, sj, sums);
+          }
+      }
+  PetscFunctionReturn(0);
+}
+
+// All ranks' partial sums, summed in rank order (a fixed order for a given rank count).
+PetscErrorCode reduce_pairs(MPI_Comm comm, const PairMap& local, PairMap* total) {
+  PetscFunctionBeginUser;
+  std::vector<double> mine;
+  for (const auto& [key, p] : local) {
+    const double rec[kPacked] = {double(key.first), double(key.second), p.V, p.J[0], p.J[1],
+                                 p.J[2], p.nb[0], p.nb[1], p.nb[2]};
+    mine.insert(mine.end(), rec, rec + kPacked);
+  }
+  int size = 1;
+  PetscCallMPI(MPI_Comm_size(comm, &size));
+  int n = static_cast<int>(mine.size());
+  std::vector<int> counts(size), offs(size, 0);
+  PetscCallMPI(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm));
+  for (int r = 1; r < size; ++r) offs[r] = offs[r - 1] + counts[r - 1];
+  std::vector<double> all(static_cast<size_t>(offs[size - 1] + counts[size - 1]));
+  PetscCallMPI(MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), offs.data(),
+                              MPI_DOUBLE, comm));
+  for (size_t r = 0; r < all.size(); r += kPacked) {
+    PairSum& p = (*total)[{static_cast<PetscInt>(all[r]), static_cast<PetscInt>(all[r + 1])}];
+    p.V += all[r + 2];
+    for (int d = 0; d < 3; ++d) p.J[d] += all[r + 3 + d], p.nb[d] += all[r + 6 + d];
+  }
+  PetscFunctionReturn(0);
+}
+
+}  // namespace
+
+PetscErrorCode gb_contacts(const Grid& g, Vec state, Vec jump, const GrainTable& t,
+                           const GbParams& prm, std::vector<Contact>* all) {
+  PetscFunctionBeginUser;
+  PetscCheck(g.stencil_width >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "GB normals need ghosts");
+  Box b;
+  PetscCall(grid_box(g, &b));
+  Vec loc;
+  PetscCall(DMGetLocalVector(g.da, &loc));
+  PetscCall(DMGlobalToLocalBegin(g.da, state, INSERT_VALUES, loc));
+  PetscCall(DMGlobalToLocalEnd(g.da, state, INSERT_VALUES, loc));
+  const PetscScalar *a = nullptr, *s = nullptr;
+  PetscCall(VecGetArrayRead(loc, &a));
+  if (jump) PetscCall(VecGetArrayRead(jump, &s));
+  PairMap local, total;
+  PetscCall(local_gb_sums(g, StateView{g, b, a}, s, t, prm.g_T, &local));
+  if (jump) PetscCall(VecRestoreArrayRead(jump, &s));
+  PetscCall(VecRestoreArrayRead(loc, &a));
+  PetscCall(DMRestoreLocalVector(g.da, &loc));
+  MPI_Comm comm;
+  PetscCall(PetscObjectGetComm(reinterpret_cast<PetscObject>(g.da), &comm));
+  PetscCall(reduce_pairs(comm, local, &total));
+  const double l0 = gb_l0(prm.eps), l0T = gb_l0_truncated(prm.eps, prm.g_T);
+  all->clear();
+  for (const auto& [key, p] : total) {  // std::map: already sorted by (a, b)
+    Contact c{key.first, key.second, p.V, p.V / l0, p.V / l0T};
+    for (int d = 0; d < 3; ++d) c.du[d] = l0 * p.J[d] / p.V, c.nbar[d] = p.nb[d];
+    all->push_back(c);
+  }
+  PetscFunctionReturn(0);
+}
+
+}  // namespace pfs
