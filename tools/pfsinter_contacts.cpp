@@ -156,6 +156,13 @@ int fail(const std::string& msg) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Our table only, before PETSc would print its generic -help pages.
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "-help" || std::string(argv[i]) == "--help") {
+      std::printf("%s  LSQR: -contact_ksp_rtol, -contact_ksp_max_it, ... (PETSc KSP options, prefix contact_)\n",
+                  Options(option_table()).help_text(kProgram).c_str());
+      return 0;
+    }
   try {
     check_options_files(argc, argv);
   } catch (const InputError& e) {
@@ -166,12 +173,7 @@ int main(int argc, char** argv) {
   int rc = 0;
   try {
     Options o(option_table());
-    PetscBool help = PETSC_FALSE;
-    PetscOptionsHasName(nullptr, nullptr, "-help", &help);
-    if (help) {
-      PetscPrintf(PETSC_COMM_WORLD, "%s  LSQR: -contact_ksp_rtol, -contact_ksp_max_it, ... (PETSc KSP options, prefix contact_)\n",
-                  o.help_text(kProgram).c_str());
-    } else if (PetscErrorCode ierr = run(o)) {
+    if (PetscErrorCode ierr = run(o)) {
       const char* text = nullptr;
       char* specific = nullptr;
       PetscErrorMessage(ierr, &text, &specific);
