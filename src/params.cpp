@@ -27,6 +27,8 @@ std::vector<OptionSpec> pfsinter_option_table() {
       {"nz", T::Int, "0", 0, 1 << 20, "cells", "grid cells in z (3D); 0 = fitted to the scene"},
       {"mu_init", T::Choice, "gibbs_thomson", 0, 0, "",
        "initial chemical potential: gamma_s (d-1)/R, or zero", {"gibbs_thomson", "zero"}},
+      {"mu_init_scale", T::Real, "1", 0, 100, "",
+       "factor on the Gibbs-Thomson start (to test relaxation from off-equilibrium)"},
       {"output", T::String, "", 0, 0, "", "output directory (created); empty = no output"},
       {"output_interval", T::Int, "100", 1, 1e9, "steps", "steps between field outputs"},
       {"monitor_interval", T::Int, "100", 1, 1e9, "steps", "steps between progress lines"},
@@ -63,6 +65,7 @@ Params read_params(const Options& o) {
   r.ny = static_cast<int>(o.integer("ny"));
   r.nz = static_cast<int>(o.integer("nz"));
   r.mu_init = o.choice("mu_init");
+  r.mu_init_scale = o.real("mu_init_scale");
   r.output = o.str("output");
   r.output_interval = static_cast<int>(o.integer("output_interval"));
   r.monitor_interval = static_cast<int>(o.integer("monitor_interval"));

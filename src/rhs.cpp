@@ -74,18 +74,10 @@ PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode discrete_energies(const Grid& g, const ModelParams& m, Vec Uloc,
-                                 double* grand_potential, double* free_energy, RhsWork* w) {
-  PetscFunctionBeginUser;
-  Box b;
-  PetscCall(grid_box(g, &b));
-  const PetscScalar* u;
-  PetscCall(VecGetArrayRead(Uloc, &u));
-  fill_cell_cache(g, b, m, u, &w->cache);
-  PetscCall(VecRestoreArrayRead(Uloc, &u));
-  const CellCache& cc = w->cache;
+void local_energies(const Grid& g, const Box& b, const ModelParams& m, const CellCache& cc,
+                    double* grand_potential, double* free_energy) {
   const Stencil st(g, b);
-  const int n = g.K + 1;
+  const int n = cc.n;
   double grad_e = 0, bulk_w = 0, bulk_psi = 0, bulk_f = 0;
   for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
     for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
@@ -102,9 +94,21 @@ PetscErrorCode discrete_energies(const Grid& g, const ModelParams& m, Vec Uloc,
         bulk_f += 0.5 * m.chi * mu * mu;
       }
   const double dv = g.cell_volume();
-  double loc[2] = {dv * (m.eps * grad_e + bulk_w / m.eps + bulk_psi),
-                   dv * (m.eps * grad_e + bulk_w / m.eps + bulk_f)};
-  double glob[2];
+  *grand_potential = dv * (m.eps * grad_e + bulk_w / m.eps + bulk_psi);
+  *free_energy = dv * (m.eps * grad_e + bulk_w / m.eps + bulk_f);
+}
+
+PetscErrorCode discrete_energies(const Grid& g, const ModelParams& m, Vec Uloc,
+                                 double* grand_potential, double* free_energy, RhsWork* w) {
+  PetscFunctionBeginUser;
+  Box b;
+  PetscCall(grid_box(g, &b));
+  const PetscScalar* u;
+  PetscCall(VecGetArrayRead(Uloc, &u));
+  fill_cell_cache(g, b, m, u, &w->cache);
+  PetscCall(VecRestoreArrayRead(Uloc, &u));
+  double loc[2], glob[2];
+  local_energies(g, b, m, w->cache, &loc[0], &loc[1]);
   PetscCallMPI(MPI_Allreduce(loc, glob, 2, MPI_DOUBLE, MPI_SUM, PetscObjectComm((PetscObject)g.da)));
   *grand_potential = glob[0];
   *free_energy = glob[1];

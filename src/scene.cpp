@@ -56,9 +56,9 @@ double default_spacing(const Params& p) {
 
 void check_spacing(const Params& p, double spacing) {
   const double R = p.run.radius * p.model.dx;
-  if (spacing <= R) {
+  if (spacing <= 0.5 * R) {
     std::ostringstream o;
-    o << "option -distance = " << spacing / p.model.dx << " voxels puts the centres within one "
+    o << "option -distance = " << spacing / p.model.dx << " voxels puts the centres within half a "
       << "radius (" << p.run.radius << "): the particles overlap too much for a grain boundary";
     throw InputError(o.str());
   }
@@ -156,7 +156,7 @@ Scene build_scene(const Params& p) {
     }
     s.grains[0].centre[0] = 0.5 * s.n[0] * m.dx;
   }
-  s.mu0 = (p.run.mu_init == "zero" || s.matrix || s.planar) ? 0.0 : gt;
+  s.mu0 = (p.run.mu_init == "zero" || s.matrix || s.planar) ? 0.0 : gt * p.run.mu_init_scale;
   return s;
 }
 

@@ -33,6 +33,7 @@ struct RunParams {
   double padding = 0;         // vapour around the grains [voxels], 0 = automatic
   int nx = 0, ny = 0, nz = 0; // grid size, 0 = from the scene
   std::string mu_init = "gibbs_thomson";
+  double mu_init_scale = 1.0;  // multiplies the Gibbs–Thomson start (relaxation tests)
   std::string output;         // directory ("" = no output)
   int output_interval = 100;  // steps between outputs
   int monitor_interval = 100; // steps between log lines

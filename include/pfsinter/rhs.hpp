@@ -20,6 +20,10 @@ void cell_forces(const CellCache& cc, PetscInt cell, const FaceNeighbours& f, co
 // dU/dt from the ghosted local state Uloc into the global vector F.
 PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, RhsWork* w);
 
+// This rank's share of the two energies below, from a filled cache.
+void local_energies(const Grid& g, const Box& b, const ModelParams& m, const CellCache& cc,
+                    double* grand_potential, double* free_energy);
+
 // The discrete grand potential Ω at fixed μ field (for tests of cell_forces) and the free
 // energy F = ∫ [ε a + w/ε + χμ²/2] dV (MODEL.md §7) of a ghosted local state; both global.
 PetscErrorCode discrete_energies(const Grid& g, const ModelParams& m, Vec Uloc,

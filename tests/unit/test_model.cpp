@@ -1,0 +1,178 @@
+// Pointwise model terms against hand-derived values and finite differences of their energies.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+#include "pfsinter/model.hpp"
+
+using namespace pfs;
+using namespace pfs::model;
+
+namespace {
+
+ModelParams defaults() { return ModelParams{}; }
+
+// A random point of the simplex with n phases.
+std::vector<double> simplex_point(std::mt19937& rng, int n) {
+  std::exponential_distribution<double> e(1.0);
+  std::vector<double> p(n);
+  double s = 0;
+  for (auto& v : p) s += (v = e(rng));
+  for (auto& v : p) v /= s;
+  return p;
+}
+
+template <class F>
+double central_diff(std::vector<double> p, int a, F f, double h = 1e-6) {
+  p[a] += h;
+  const double fp = f(p);
+  p[a] -= 2 * h;
+  const double fm = f(p);
+  return (fp - fm) / (2 * h);
+}
+
+}  // namespace
+
+TEST(Interpolation, HandValuesTwoPhases) {
+  const double p[2] = {0.3, 0.7};
+  EXPECT_NEAR(h(p, 2, 0), 3 * 0.09 - 2 * 0.027, 1e-15);
+  EXPECT_NEAR(h(p, 2, 1), 3 * 0.49 - 2 * 0.343, 1e-15);
+}
+
+TEST(Interpolation, SumsToOneOnSimplex) {
+  std::mt19937 rng(1);
+  for (int n = 2; n <= 6; ++n)
+    for (int t = 0; t < 20; ++t) {
+      auto p = simplex_point(rng, n);
+      double s = 0;
+      for (int a = 0; a < n; ++a) s += h(p.data(), n, a);
+      EXPECT_NEAR(s, 1.0, 1e-14) << "n=" << n;
+    }
+}
+
+TEST(Interpolation, DerivativeMatchesFiniteDifference) {
+  std::mt19937 rng(2);
+  const int n = 4;
+  auto p = simplex_point(rng, n);
+  for (int a = 0; a < n; ++a)
+    for (int g = 0; g < n; ++g) {
+      const double fd = central_diff(p, g, [&](const std::vector<double>& q) { return h(q.data(), n, a); });
+      EXPECT_NEAR(dh(p.data(), n, a, g), fd, 1e-8) << a << "," << g;
+    }
+  for (int g = 0; g < n; ++g) {
+    const double fd = central_diff(p, g, [&](const std::vector<double>& q) { return h_solid(q.data(), n); });
+    EXPECT_NEAR(dh_solid(p.data(), n, g), fd, 1e-8);
+  }
+}
+
+TEST(Obstacle, HandValueAndDerivative) {
+  const ModelParams m = defaults();
+  const double two[2] = {0.5, 0.5};  // vapour / grain: (16/π²) γ_s / 4
+  EXPECT_NEAR(w(two, 2, m), 16.0 / (M_PI * M_PI) * m.gamma_s * 0.25, 1e-14);
+  const double three[3] = {0.2, 0.3, 0.5};  // V, g1, g2
+  const double pair = m.gamma_s * (0.2 * 0.3 + 0.2 * 0.5) + m.gamma_gb * 0.3 * 0.5;
+  EXPECT_NEAR(w(three, 3, m), 16.0 / (M_PI * M_PI) * pair + m.gamma_triple * 0.03, 1e-14);
+  std::mt19937 rng(3);
+  const int n = 5;
+  auto p = simplex_point(rng, n);
+  for (int a = 0; a < n; ++a) {
+    const double fd = central_diff(p, a, [&](const std::vector<double>& q) { return w(q.data(), n, m); });
+    EXPECT_NEAR(dw(p.data(), n, m, a), fd, 1e-8);
+  }
+}
+
+TEST(GrandPotential, ConcentrationIsMinusDerivative) {
+  const ModelParams m = defaults();
+  EXPECT_NEAR(psi(m, 1, 1.0), -0.5 * m.chi - 1.0, 1e-15);
+  EXPECT_NEAR(psi(m, kVapour, 2.0), -2.0 * m.chi, 1e-15);
+  for (int a = 0; a < 2; ++a)
+    for (double mu : {-0.7, 0.0, 1.3}) {
+      const double fd = -(psi(m, a, mu + 1e-6) - psi(m, a, mu - 1e-6)) / 2e-6;
+      EXPECT_NEAR(conc(m, a, mu), fd, 1e-8);
+    }
+  // c ↔ μ are inverse.
+  EXPECT_NEAR(mu_from_c(m, c_from_mu(m, 0.37, 0.6), 0.6), 0.37, 1e-14);
+}
+
+TEST(GrandPotential, ChemicalForceIsDerivativeOfInterpolatedPsi) {
+  const ModelParams m = defaults();
+  std::mt19937 rng(4);
+  const int n = 4;
+  auto p = simplex_point(rng, n);
+  const double mu = 0.8;
+  auto energy = [&](const std::vector<double>& q) {
+    double e = 0;
+    for (int b = 0; b < n; ++b) e += h(q.data(), n, b) * psi(m, b, mu);
+    return e;
+  };
+  for (int a = 0; a < n; ++a) EXPECT_NEAR(chem_force(p.data(), n, m, mu, a), central_diff(p, a, energy), 1e-8);
+}
+
+TEST(Mobility, HandValues) {
+  const ModelParams m = defaults();
+  const double bulk[2] = {0.0, 1.0};
+  EXPECT_NEAR(mobility(bulk, 2, m), m.chi * m.D_vol, 1e-15);
+  const double surf[2] = {0.5, 0.5};  // h_S = 1/2, 4φφ = 1
+  EXPECT_NEAR(mobility(surf, 2, m), m.chi * (0.5 * m.D_vol + m.D_s), 1e-12);
+  const double gb[3] = {0.0, 0.5, 0.5};
+  EXPECT_NEAR(mobility(gb, 3, m), m.chi * (m.D_vol + m.D_gb), 1e-12);
+  const double vap[2] = {1.0, 0.0};
+  EXPECT_EQ(mobility(vap, 2, m), 0.0);
+}
+
+TEST(Kinetics, TauWeightsPairs) {
+  const ModelParams m = defaults();
+  const int all3[3] = {0, 1, 2};
+  const double surf[3] = {0.5, 0.5, 0.0};
+  EXPECT_NEAR(tau(surf, all3, 3, m), m.tau_s, 1e-15);
+  const double gb[3] = {0.0, 0.5, 0.5};
+  EXPECT_NEAR(tau(gb, all3, 3, m), m.tau_gb, 1e-15);
+  const double tj[3] = {0.2, 0.4, 0.4};  // weights 0.08, 0.08 (surface), 0.16 (GB)
+  EXPECT_NEAR(tau(tj, all3, 3, m), (0.16 * m.tau_s + 0.16 * m.tau_gb) / 0.32, 1e-13);
+  const double bulk[3] = {0.0, 1.0, 0.0};  // no overlap: plain mean of the listed pairs
+  const int two[2] = {0, 1};
+  EXPECT_NEAR(tau(bulk, two, 2, m), m.tau_s, 1e-15);
+}
+
+TEST(GradientEnergy, TwoPhaseFaceIsGammaTimesSlopeSquared) {
+  const ModelParams m = defaults();
+  const double dx = 0.1;
+  const double pc[2] = {0.7, 0.3}, pn[2] = {0.4, 0.6};  // vapour, grain; q = −g
+  const double g = (0.6 - 0.3) / dx;
+  EXPECT_NEAR(face_energy(pc, pn, 2, dx, m), m.gamma_s * g * g, 1e-12);
+}
+
+TEST(GradientEnergy, FaceGradientMatchesFiniteDifference) {
+  const ModelParams m = defaults();
+  std::mt19937 rng(5);
+  const int n = 4;
+  auto pc = simplex_point(rng, n), pn = simplex_point(rng, n);
+  const int list[4] = {0, 1, 2, 3};
+  std::vector<double> grad(n, 0.0);
+  face_energy_grad_add(pc.data(), pn.data(), list, n, 0.1, m, grad.data());
+  for (int a = 0; a < n; ++a) {
+    const double fd = central_diff(pc, a, [&](const std::vector<double>& q) {
+      return face_energy(q.data(), pn.data(), n, 0.1, m);
+    });
+    EXPECT_NEAR(grad[a], fd, 1e-6 * (1 + std::fabs(fd)));
+  }
+}
+
+TEST(Profile, AnalyticWidthAndEnergy) {
+  // ∫ 4φ(1−φ) dx = π²ε/8 and ε γ φ'² + (16γ/π²ε) φ(1−φ) integrates to γ.
+  const double eps = 0.4, gam = 2.0, L = M_PI * M_PI * eps / 8;
+  const int n = 200000;
+  double width = 0, energy = 0;
+  for (int i = 0; i < n; ++i) {
+    const double x = -L + (i + 0.5) * 2 * L / n, hx = 2 * L / n;
+    const double p = profile(x, eps);
+    const double dp = (profile(x + 1e-7, eps) - profile(x - 1e-7, eps)) / 2e-7;
+    width += 4 * p * (1 - p) * hx;
+    energy += (eps * gam * dp * dp + 16 * gam / (M_PI * M_PI * eps) * p * (1 - p)) * hx;
+  }
+  EXPECT_NEAR(width, M_PI * M_PI * eps / 8, 1e-6);
+  EXPECT_NEAR(energy, gam, 1e-5);
+  EXPECT_EQ(profile(-L - 1e-9, eps), 0.0);
+  EXPECT_EQ(profile(L + 1e-9, eps), 1.0);
+}
