@@ -1,0 +1,28 @@
+"""Bad input: a one-line error naming the option or file, a non-zero exit, no output."""
+import os
+
+import common
+from common import expect
+
+exe, scratch = common.args()
+cases = [
+    (["-scene", "triangle"], "-scene"),
+    (["-radius", "-4"], "-radius"),
+    (["-radius", "ten"], "-radius"),
+    (["-dim", "4"], "-dim"),
+    (["-nx", "20"], "-nx"),                      # particles do not fit in the domain
+    (["-distance", "3"], "-distance"),           # overlap too much for a GB
+    (["-options_file", f"{scratch}/missing.opts"], "missing.opts"),
+    (["-radiuss", "10"], "-radiuss"),            # misspelt option
+    (["-dt_factor", "0"], "-dt_factor"),
+    (["-mu_init", "maybe"], "-mu_init"),
+    (["-output", "/proc/forbidden/out"], "-output"),
+]
+for i, (opts, name) in enumerate(cases):
+    out = f"{scratch}/case_{i}"
+    p = common.run(exe, opts + ["-output", out] if "-output" not in opts else opts, None, check=False)
+    err = [ln for ln in p.stderr.strip().splitlines() if ln.strip()]
+    one_line = len(err) == 1 and err[0].startswith("pfsinter: error:") and name in err[0]
+    expect(p.returncode != 0 and one_line and not os.path.exists(out),
+           f"{' '.join(opts)}: exit {p.returncode}, stderr {err!r}")
+common.finish()
