@@ -32,7 +32,7 @@ expect(worst[0] < 1e-12 and worst[1] >= 0 and worst[2] <= 1,
        f"simplex in every output: |sum-1| {worst[0]:.1e}, min {worst[1]}, max {worst[2]}")
 
 out = f"{scratch}/dihedral"
-common.run(exe, ["-radius", 12, "-distance", 8, "-ts_max_time", 1.0, "-output_interval", 100000,
+common.run(exe, ["-radius", 12, "-distance", 8, "-ts_max_time", 1.5, "-output_interval", 100000,
                  "-monitor_interval", 100000], out)
 r = Run(out)
 start, _ = dihedral_angle(r.fields(0)[0], 0.1, 0.5)
