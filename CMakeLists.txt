@@ -25,6 +25,7 @@ target_compile_options(pfsinter_base PRIVATE -Wall -Wextra)
 add_library(pfsinter_lib
   src/params.cpp
   src/scene.cpp
+  src/scene_packing.cpp
   src/stencil.cpp
   src/rhs.cpp
   src/projection.cpp
@@ -53,5 +54,8 @@ endfunction()
 
 # The contact system (grain table, contact Mat, LSQR / linear fit) and its study tool.
 include(cmake/contacts.cmake OPTIONAL)
+# User tooling (options reference generator, ...) and the 3D packing work.
+include(cmake/tools.cmake OPTIONAL)
+include(cmake/packing.cmake OPTIONAL)
 
 add_subdirectory(tests)

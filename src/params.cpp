@@ -13,7 +13,9 @@ std::vector<OptionSpec> pfsinter_option_table() {
       {"scene", T::Choice, "two_particle", 0, 0, "",
        "initial geometry: two sintering particles, a chain of discs, a grid of discs, one "
        "isolated particle, a circular grain inside another (no vapour), or a planar interface",
-       {"two_particle", "chain", "grid", "single", "embedded", "planar"}},
+       {"two_particle", "chain", "grid", "single", "embedded", "planar", "packing"}},
+      {"packing", T::String, "", 0, 0, "",
+       "sphere packing file (.cloud: x,y,z,r per line) for -scene packing"},
       {"dim", T::Int, "2", 2, 3, "", "spatial dimension of the grid"},
       {"radius", T::Real, "10", 2, 512, "voxels", "particle radius"},
       {"n_particles", T::Int, "4", 1, 4096, "", "number of discs in the chain scene"},
@@ -55,6 +57,7 @@ Params read_params(const Options& o) {
   Params p;
   RunParams& r = p.run;
   r.scene = o.choice("scene");
+  r.packing = o.str("packing");
   r.dim = static_cast<int>(o.integer("dim"));
   r.radius = o.real("radius");
   r.n_particles = static_cast<int>(o.integer("n_particles"));

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "pfsinter/model.hpp"
+#include "pfsinter/scene_packing.hpp"
 
 namespace pfs {
 
@@ -96,6 +97,10 @@ Scene build_scene(const Params& p) {
   const double R = p.run.radius * m.dx, W = interface_width(m);
   const double pad = p.run.padding > 0 ? p.run.padding * m.dx : W + 4 * m.dx;
   const double gt = m.gamma_s * (s.dim - 1) / R;  // Gibbs–Thomson μ of one particle
+  if (s.kind == "packing") {
+    build_packing_scene(p, &s);
+    return s;
+  }
   if (s.kind == "two_particle" || s.kind == "chain") {
     const int count = s.kind == "two_particle" ? 2 : p.run.n_particles;
     if (s.kind == "chain" && count < 2) throw InputError("option -n_particles must be >= 2 for -scene chain");
@@ -162,6 +167,10 @@ Scene build_scene(const Params& p) {
 
 PetscErrorCode scene_initialise(const Scene& s, const Grid& g, const ModelParams& m, Vec U) {
   PetscFunctionBeginUser;
+  if (s.kind == "packing") {
+    PetscCall(packing_initialise(s, g, m, U));
+    PetscFunctionReturn(0);
+  }
   Box b;
   PetscCall(grid_box(g, &b));
   PetscScalar* u;

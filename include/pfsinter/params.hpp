@@ -25,6 +25,7 @@ struct ModelParams {
 
 struct RunParams {
   std::string scene = "two_particle";
+  std::string packing;        // .cloud file for -scene packing
   int dim = 2;
   double radius = 10;         // particle radius [voxels]
   int n_particles = 4;        // chain length
