@@ -28,6 +28,8 @@ add_library(pfsinter_lib
   src/scene_packing.cpp
   src/stencil.cpp
   src/rhs.cpp
+  src/advection.cpp
+  src/velocity.cpp
   src/projection.cpp
   src/stable_step.cpp
   src/diagnostics.cpp
@@ -36,7 +38,7 @@ add_library(pfsinter_lib
   src/run.cpp
 )
 target_include_directories(pfsinter_lib PUBLIC include ${METIS_INCLUDE_DIR})
-target_link_libraries(pfsinter_lib PUBLIC pfsinter_base PkgConfig::PETSC PkgConfig::HDF5 MPI::MPI_CXX ${METIS_LIBRARY})
+target_link_libraries(pfsinter_lib PUBLIC pfsinter_base pfsinter_contacts PkgConfig::PETSC PkgConfig::HDF5 MPI::MPI_CXX ${METIS_LIBRARY})
 target_compile_options(pfsinter_lib PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
 
 add_executable(pfsinter src/main.cpp)

@@ -180,11 +180,25 @@ void Output::write_series(const SeriesRow& row) {
   if (rank_ != 0) return;
   std::ostringstream o;
   o.precision(17);
-  o << "step,time,dt,dt_limit,solid_amount,mass_drift,neck,centre_distance,free_energy\n";
+  o << "step,time,dt,dt_limit,solid_amount,mass_drift,neck,centre_distance,free_energy,strain,"
+       "rigid_strain,max_speed,rrmse_x,rrmse_y,rrmse_z,limited_steps\n";
   for (const auto& r : rows_)
     o << r.step << "," << r.time << "," << r.dt << "," << r.limit << "," << r.solid_amount << ","
-      << r.mass_drift << "," << r.neck << "," << r.centre_distance << "," << r.free_energy << "\n";
+      << r.mass_drift << "," << r.neck << "," << r.centre_distance << "," << r.free_energy << ","
+      << r.strain << "," << r.rigid_strain << "," << r.max_speed << "," << r.rrmse[0] << ","
+      << r.rrmse[1] << "," << r.rrmse[2] << "," << r.limited_steps << "\n";
   write_file_atomic(dir_ + "/timeseries.csv", o.str());
+}
+
+void Output::write_grains(const std::vector<GrainRow>& rows) {
+  if (dir_.empty() || rank_ != 0) return;
+  std::ostringstream o;
+  o.precision(17);
+  for (const auto& r : rows)
+    o << r.time << "," << r.id << "," << r.x[0] << "," << r.x[1] << "," << r.x[2] << "," << r.v[0]
+      << "," << r.v[1] << "," << r.v[2] << "," << r.mass << "," << r.contacts << "\n";
+  grain_text_ += o.str();
+  write_file_atomic(dir_ + "/grains.csv", "time,id,x,y,z,vx,vy,vz,mass,contacts\n" + grain_text_);
 }
 
 }  // namespace pfs

@@ -1,6 +1,8 @@
 #include "pfsinter/params.hpp"
 
 #include <cmath>
+#include <cstdlib>
+#include <sstream>
 
 namespace pfs {
 
@@ -11,9 +13,10 @@ std::vector<OptionSpec> pfsinter_option_table() {
   const double inf = 1e300;
   return {
       {"scene", T::Choice, "two_particle", 0, 0, "",
-       "initial geometry: two sintering particles, a chain of discs, a grid of discs, one "
-       "isolated particle, a circular grain inside another (no vapour), or a planar interface",
-       {"two_particle", "chain", "grid", "single", "embedded", "planar", "packing"}},
+       "initial geometry: two sintering particles, a chain of discs, a chain of blocks with "
+       "pores on the GBs, a grid of discs, one isolated particle, a circular grain inside "
+       "another (no vapour), a planar interface, or a sphere packing",
+       {"two_particle", "chain", "block_chain", "grid", "single", "embedded", "planar", "packing"}},
       {"packing", T::String, "", 0, 0, "",
        "sphere packing file (.cloud: x,y,z,r per line) for -scene packing"},
       {"dim", T::Int, "2", 2, 3, "", "spatial dimension of the grid"},
@@ -48,6 +51,33 @@ std::vector<OptionSpec> pfsinter_option_table() {
       {"D_vol", T::Real, "1e-3", 0, 1e12, "D0", "volume diffusivity"},
       {"D_s", T::Real, "169", 0, 1e12, "D0", "surface diffusivity"},
       {"D_gb", T::Real, "55", 0, 1e12, "D0", "grain-boundary diffusivity"},
+      {"model", T::Choice, "do", 0, 0, "",
+       "grain velocity model: none (DO), Wang-type rigid-body motion (ADV-mu), the paper's MDi",
+       {"do", "advmu", "mdi"}},
+      {"kappa", T::Real, "3200", 0, 1e12, "", "ADV-mu stiffness of the GB force"},
+      {"t_r", T::Real, "1e-8", 1e-300, 1e300, "t0", "MDi GB relaxation time (> 0)"},
+      {"omega", T::Real, "1.22e-5", 1e-300, 1e300, "l0^3",
+       "atomic volume; MDi uses Omega N_A / V_m (V_m = 7.1e-6 m^3/mol) to turn dc into Omega dn"},
+      {"p_ext", T::Real, "0", -1e6, 1e6, "E_r0", "external isotropic pressure (a shift of mu_hat)"},
+      {"displacement", T::Choice, "lsqr", 0, 0, "",
+       "MDi contact solve: KSPLSQR, the linear-fit shortcut, or both (uses LSQR, logs RRMSE)",
+       {"lsqr", "linear", "both"}},
+      {"mu_hat", T::Choice, "boundary", 0, 0, "",
+       "MDi equilibrium mu: surface mean over the two grains of each boundary, or global",
+       {"boundary", "global"}},
+      {"absorb_only", T::Flag, "false", 0, 0, "",
+       "MDi: a boundary whose jump would push its grains apart does not move them"},
+      {"velocity_interval", T::Int, "1", 1, 1e9, "steps", "steps between velocity updates"},
+      {"disp_limit", T::Real, "0.5", 1e-3, 1, "cells",
+       "largest grain displacement per step (MDi) / CFL number (ADV-mu)"},
+      {"advection", T::Choice, "vanleer", 0, 0, "",
+       "face reconstruction of the advective fluxes: first-order upwind, or MUSCL with the "
+       "minmod, van Leer or monotonized-central limiter", {"upwind", "minmod", "vanleer", "mc"}},
+      {"test_velocity", T::String, "", 0, 0, "t0/l0",
+       "test only: impose this velocity 'vx,vy[,vz]' on every grain (replaces -model)"},
+      {"block_length", T::Real, "0", 0, 1e6, "voxels",
+       "block_chain: grain length along the chain; 0 = 2R"},
+      {"pore_radius", T::Real, "0", 0, 1e6, "voxels", "block_chain: pore radius on each GB; 0 = R/2"},
       {"allow_unused_options", T::Flag, "false", 0, 0, "",
        "do not fail on options that nothing reads"},
   };
@@ -75,6 +105,37 @@ Params read_params(const Options& o) {
   r.dt_factor = o.real("dt_factor");
   r.ts_max_dt = o.real("ts_max_dt");
   o.flag("allow_unused_options");
+  r.block_length = o.real("block_length");
+  r.pore_radius = o.real("pore_radius");
+
+  MotionParams& v = p.motion;
+  const std::string model = o.choice("model");
+  v.model = model == "advmu" ? MotionModel::AdvMu : model == "mdi" ? MotionModel::MDi : MotionModel::DO;
+  v.kappa = o.real("kappa");
+  v.t_r = o.real("t_r");
+  v.omega = o.real("omega");
+  v.p_ext = o.real("p_ext");
+  v.displacement = parse_displacement_method(o.choice("displacement"));
+  v.mu_hat_global = o.choice("mu_hat") == "global";
+  v.absorb_only = o.flag("absorb_only");
+  v.interval = static_cast<int>(o.integer("velocity_interval"));
+  v.disp_limit = o.real("disp_limit");
+  v.limiter = parse_limiter(o.choice("advection"));
+  const std::string tv = o.str("test_velocity");
+  if (!tv.empty()) {
+    v.model = MotionModel::Imposed;
+    std::stringstream ss(tv);
+    std::string part;
+    int d = 0;
+    while (std::getline(ss, part, ',')) {
+      char* end = nullptr;
+      const double x = std::strtod(part.c_str(), &end);
+      if (d >= 3 || end == part.c_str() || *end != '\0' || !std::isfinite(x))
+        throw InputError("option -test_velocity: '" + tv + "' is not 'vx,vy[,vz]'");
+      v.imposed[d++] = x;
+    }
+    if (d < 2) throw InputError("option -test_velocity: '" + tv + "' is not 'vx,vy[,vz]'");
+  }
 
   ModelParams& m = p.model;
   m.dx = o.real("dx");

@@ -27,7 +27,32 @@ void cell_forces(const CellCache& cc, PetscInt cell, const FaceNeighbours& f, co
   }
 }
 
-PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, RhsWork* w) {
+// Advection of the slots at one cell, outside λ (MODEL.md §3): where the vapour is active it
+// takes the opposite of the grains' sum (it is derived, so that happens by itself); where it
+// is not, the grains' mean is removed so that Σφ stays 1.
+void advect_cell(const Grid& g, const Box& b, const Stencil& st, const AdvectionField& adv,
+                 const CellCache& cc, PetscInt c, const int* active, int na, PetscInt i,
+                 PetscInt j, PetscInt k, double* a_s) {
+  const int K = g.K, n = K + 1;
+  for (int s = 0; s < K; ++s) a_s[s] = advective_divergence(g, b, st, adv, s, &cc.phase[1 + s], n, i, j, k);
+  (void)c;
+  bool vapour_active = false;
+  double mean = 0;
+  int grains = 0;
+  for (int q = 0; q < na; ++q) {
+    if (model::is_vapour(active[q])) vapour_active = true;
+    else {
+      mean += a_s[active[q] - 1];
+      ++grains;
+    }
+  }
+  if (vapour_active || grains == 0) return;
+  mean /= grains;
+  for (int q = 0; q < na; ++q) a_s[active[q] - 1] -= mean;
+}
+
+PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, RhsWork* w,
+                            const AdvectionField* adv) {
   PetscFunctionBeginUser;
   Box b;
   PetscCall(grid_box(g, &b));
@@ -35,12 +60,14 @@ PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F
   PetscScalar* fa;
   PetscCall(VecGetArrayRead(Uloc, &u));
   PetscCall(VecGetArray(F, &fa));
+  const bool advect = adv && adv->active;
+  w->cache.want_h = advect;
   fill_cell_cache(g, b, m, u, &w->cache);
   const CellCache& cc = w->cache;
   const Stencil st(g, b);
   const int K = g.K, n = K + 1, dof = g.dof();
   std::vector<int> active(n);
-  std::vector<double> force(n);
+  std::vector<double> force(n), adv_phi(K);
   const double inv_dx2 = 1.0 / (g.dx * g.dx);
   for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
     for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
@@ -68,6 +95,13 @@ PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F
           dc += 0.5 * (cc.mob[c] + cc.mob[nb]) * (cc.mu[nb] - cc.mu[c]);
         }
         out[g.conc()] = dc * inv_dx2;
+        if (advect) {
+          advect_cell(g, b, st, *adv, cc, c, active.data(), na, i, j, k, adv_phi.data());
+          for (int s = 0; s < K; ++s) out[g.slot(s)] -= adv_phi[s];
+          // The solid moves with its grains: J = Σ h_s v_s (the excess form, MODEL.md §3).
+          for (int s = 0; s < K; ++s)
+            out[g.conc()] -= advective_divergence(g, b, st, *adv, s, &cc.hslot[s], K, i, j, k);
+        }
       }
   PetscCall(VecRestoreArrayRead(Uloc, &u));
   PetscCall(VecRestoreArray(F, &fa));

@@ -33,8 +33,10 @@ PetscErrorCode simulate(int* exit_code) {
   const Params p = read_params(opts);
   const Scene scene = build_scene(p);
 
+  // Limited advection reads two cells upstream: a wider ghost layer only when grains move.
+  GrainMotion motion(comm, p.motion);
   Grid grid;
-  PetscCall(grid_create(comm, scene.dim, scene.n, scene.K, p.model.dx, 1, &grid));
+  PetscCall(grid_create(comm, scene.dim, scene.n, scene.K, p.model.dx, motion.moves() ? 2 : 1, &grid));
   Stepper st;
   st.grid = &grid;
   st.scene = &scene;
@@ -51,6 +53,8 @@ PetscErrorCode simulate(int* exit_code) {
   Vec U;
   PetscCall(DMCreateGlobalVector(grid.da, &U));
   PetscCall(scene_initialise(scene, grid, p.model, U));
+  PetscCall(motion.init(grid, scene, U));
+  st.motion = &motion;
   PetscCall(PetscPrintf(comm,
                         "pfsinter: scene %s, %dD grid %lld x %lld x %lld, %d slots, %zu grains, "
                         "end time %g\n",

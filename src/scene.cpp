@@ -19,8 +19,9 @@ void fit_domain(const Params& p, Scene* s, double pad) {
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
   for (const auto& gr : s->grains)
     for (int d = 0; d < s->dim; ++d) {
-      lo[d] = std::min(lo[d], gr.centre[d] - gr.radius - half);
-      hi[d] = std::max(hi[d], gr.centre[d] + gr.radius + half);
+      const double ext = gr.is_block() ? gr.half[d] : gr.radius;
+      lo[d] = std::min(lo[d], gr.centre[d] - ext - half);
+      hi[d] = std::max(hi[d], gr.centre[d] + ext + half);
     }
   const int user[3] = {p.run.nx, p.run.ny, p.run.nz};
   const char* names[3] = {"nx", "ny", "nz"};
@@ -38,6 +39,7 @@ void fit_domain(const Params& p, Scene* s, double pad) {
     // Centre the grains in the domain.
     const double shift = 0.5 * (n * dx - (hi[d] - lo[d])) - lo[d];
     for (auto& gr : s->grains) gr.centre[d] += shift;
+    for (auto& pr : s->pores) pr.centre[d] += shift;
   }
 }
 
@@ -66,6 +68,22 @@ void check_spacing(const Params& p, double spacing) {
 }
 
 }  // namespace
+
+double GrainSpec::inside_distance(const double* x, int dim) const {
+  if (!is_block()) {
+    double d2 = 0;
+    for (int d = 0; d < dim; ++d) d2 += (x[d] - centre[d]) * (x[d] - centre[d]);
+    return radius - std::sqrt(d2);
+  }
+  // Box: minus the usual signed distance (outside: Euclidean distance to the box).
+  double out2 = 0, in = -1e300;
+  for (int d = 0; d < dim; ++d) {
+    const double q = std::fabs(x[d] - centre[d]) - half[d];
+    if (q > 0) out2 += q * q;
+    in = std::max(in, q);
+  }
+  return out2 > 0 ? -std::sqrt(out2) : -in;
+}
 
 int colour_grains(std::vector<GrainSpec>* grains, double gap) {
   const size_t n = grains->size();
@@ -107,6 +125,29 @@ Scene build_scene(const Params& p) {
     const double spacing = default_spacing(p);
     check_spacing(p, spacing);
     add_disc_row(&s, count, R, spacing);
+    s.t_end = 0.02;
+  } else if (s.kind == "block_chain") {
+    // n blocks in a row, touching, a circular pore on every GB (the paper's MD geometry).
+    const int count = p.run.n_particles;
+    if (count < 2) throw InputError("option -n_particles must be >= 2 for -scene block_chain");
+    const double len = (p.run.block_length > 0 ? p.run.block_length * m.dx : 2 * R);
+    const double rp = p.run.pore_radius > 0 ? p.run.pore_radius * m.dx : 0.5 * R;
+    if (rp >= R) throw InputError("option -pore_radius must be smaller than -radius (the block's half height)");
+    if (rp >= 0.5 * len) throw InputError("option -pore_radius must be smaller than half of -block_length");
+    for (int i = 0; i < count; ++i) {
+      GrainSpec gr;
+      gr.centre[0] = i * len;
+      gr.radius = 0.5 * len;
+      gr.half[0] = 0.5 * len;
+      gr.half[1] = gr.half[2] = R;
+      s.grains.push_back(gr);
+    }
+    for (int i = 0; i + 1 < count; ++i) {
+      Pore pore;
+      pore.centre[0] = (i + 0.5) * len;
+      pore.radius = rp;
+      s.pores.push_back(pore);
+    }
     s.t_end = 0.02;
   } else if (s.kind == "grid") {
     const double spacing = default_spacing(p);
@@ -161,7 +202,9 @@ Scene build_scene(const Params& p) {
     }
     s.grains[0].centre[0] = 0.5 * s.n[0] * m.dx;
   }
-  s.mu0 = (p.run.mu_init == "zero" || s.matrix || s.planar) ? 0.0 : gt * p.run.mu_init_scale;
+  // Flat-sided blocks have no single curvature: start them at μ = 0.
+  const bool flat = s.matrix || s.planar || s.kind == "block_chain";
+  s.mu0 = (p.run.mu_init == "zero" || flat) ? 0.0 : gt * p.run.mu_init_scale;
   return s;
 }
 
@@ -195,13 +238,18 @@ PetscErrorCode scene_initialise(const Scene& s, const Grid& g, const ModelParams
             double d2 = 0;
             for (int d = 0; d < g.dim; ++d) d2 += (x[d] - s.grains[q].centre[d]) * (x[d] - s.grains[q].centre[d]);
             const double rq = std::sqrt(d2), pw = d2 - s.grains[q].radius * s.grains[q].radius;
-            solid = std::max(solid, s.grains[q].radius - rq);
+            solid = std::max(solid, s.grains[q].inside_distance(x, g.dim));
             if (pw < p1) {
               p2 = p1; g2 = g1; r[1] = r[0];
               p1 = pw; g1 = q; r[0] = rq;
             } else if (pw < p2) {
               p2 = pw; g2 = q; r[1] = rq;
             }
+          }
+          for (const auto& pr : s.pores) {
+            double d2 = 0;
+            for (int d = 0; d < g.dim; ++d) d2 += (x[d] - pr.centre[d]) * (x[d] - pr.centre[d]);
+            solid = std::min(solid, std::sqrt(d2) - pr.radius);
           }
           if (s.matrix) {
             const double inner = model::profile(solid, m.eps);

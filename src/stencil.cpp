@@ -10,6 +10,7 @@ void fill_cell_cache(const Grid& g, const Box& b, const ModelParams& m, const Pe
   cc->phase.resize(static_cast<size_t>(cells) * n);
   cc->mu.resize(cells);
   cc->mob.resize(cells);
+  if (cc->want_h) cc->hslot.resize(static_cast<size_t>(cells) * K);
   for (PetscInt c = 0; c < cells; ++c) {
     const PetscScalar* uc = u + c * dof;
     double* p = &cc->phase[c * n];
@@ -18,6 +19,8 @@ void fill_cell_cache(const Grid& g, const Box& b, const ModelParams& m, const Pe
     const double hs = model::h_solid(p, n);
     cc->mu[c] = model::mu_from_c(m, uc[g.conc()], hs);
     cc->mob[c] = model::mobility(p, n, m);
+    if (cc->want_h)
+      for (int s = 0; s < K; ++s) cc->hslot[c * K + s] = model::h(p, n, 1 + s);
   }
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 #include <petscvec.h>
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,18 @@ struct SeriesRow {
   double time = 0, dt = 0;
   std::string limit;
   double solid_amount = 0, mass_drift = 0, neck = 0, centre_distance = 0, free_energy = 0;
+  double strain = 0, rigid_strain = 0;  // first–last barycentre distance; rigid part Σ v dt
+  double max_speed = 0;                 // largest grain speed of the last velocity update
+  std::array<double, 3> rrmse = {0, 0, 0};  // -displacement both
+  PetscInt limited_steps = 0;           // MDi steps whose displacement was scaled down
+};
+
+struct GrainRow {
+  double time = 0;
+  PetscInt id = 0;
+  std::array<double, 3> x = {0, 0, 0}, v = {0, 0, 0};
+  double mass = 0;
+  PetscInt contacts = 0;
 };
 
 // Writes `text` to path atomically (rank-local; call on one rank).
@@ -33,6 +46,8 @@ class Output {
   PetscErrorCode write_fields(const Grid& g, const ModelParams& m, PetscInt step, double t, Vec U);
   // timeseries.csv, rewritten with all rows so far.
   void write_series(const SeriesRow& row);
+  // grains.csv: one row per grain and output.
+  void write_grains(const std::vector<GrainRow>& rows);
 
  private:
   void write_xdmf(const Grid& g) const;
@@ -42,6 +57,7 @@ class Output {
   std::vector<std::pair<double, std::string>> frames_;  // (time, file name)
   std::vector<std::string> field_names_;
   std::vector<SeriesRow> rows_;
+  std::string grain_text_;
 };
 
 }  // namespace pfs

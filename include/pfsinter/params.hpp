@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "pfsinter/options.hpp"
+#include "pfsinter/velocity_params.hpp"
 
 namespace pfs {
 
@@ -41,11 +42,14 @@ struct RunParams {
   double dt_factor = 1.0;     // fraction of the computed stable step
   double ts_max_dt = 1e300;   // user cap on the step
   double t_end = 0.02;        // default -ts_max_time
+  double block_length = 0;    // block_chain: grain length [voxels], 0 = 2R
+  double pore_radius = 0;     // block_chain: pore radius [voxels], 0 = R/2
 };
 
 struct Params {
   ModelParams model;
   RunParams run;
+  MotionParams motion;
 };
 
 std::vector<OptionSpec> pfsinter_option_table();

@@ -2,6 +2,7 @@
 #pragma once
 #include <petscvec.h>
 
+#include "pfsinter/advection.hpp"
 #include "pfsinter/grid.hpp"
 #include "pfsinter/params.hpp"
 #include "pfsinter/stencil.hpp"
@@ -17,8 +18,10 @@ struct RhsWork {
 void cell_forces(const CellCache& cc, PetscInt cell, const FaceNeighbours& f, const int* active,
                  int nactive, double dx, const ModelParams& m, double* force);
 
-// dU/dt from the ghosted local state Uloc into the global vector F.
-PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, RhsWork* w);
+// dU/dt from the ghosted local state Uloc into the global vector F. `adv` carries the
+// grains' velocities (nullptr or inactive: no advection, the DO model).
+PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, RhsWork* w,
+                            const AdvectionField* adv = nullptr);
 
 // This rank's share of the two energies below, from a filled cache.
 void local_energies(const Grid& g, const Box& b, const ModelParams& m, const CellCache& cc,

@@ -13,8 +13,17 @@ namespace pfs {
 
 struct GrainSpec {
   double centre[3] = {0, 0, 0};  // length units
-  double radius = 0;             // length units
+  double radius = 0;             // length units (a block: its half length along x)
+  double half[3] = {0, 0, 0};    // block half extents; all zero = a disc / sphere
   int slot = 0;
+  bool is_block() const { return half[0] > 0; }
+  // Signed distance into the grain's shape (positive inside).
+  double inside_distance(const double* x, int dim) const;
+};
+
+struct Pore {
+  double centre[3] = {0, 0, 0};
+  double radius = 0;
 };
 
 struct Scene {
@@ -22,6 +31,7 @@ struct Scene {
   int dim = 2;
   PetscInt n[3] = {1, 1, 1};  // cells
   std::vector<GrainSpec> grains;
+  std::vector<Pore> pores;  // vapour cut out of the solid (block_chain)
   int K = 0;
   bool matrix = false;   // embedded: grain 0 fills the domain outside the others (no vapour)
   bool planar = false;   // planar: grain 0 fills x < n[0]dx/2

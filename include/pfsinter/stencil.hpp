@@ -49,6 +49,8 @@ struct CellCache {
   int n = 0;                  // phases per cell, K+1
   std::vector<double> phase;  // [cell*n + a]
   std::vector<double> mu, mob;
+  bool want_h = false;        // also fill h_s per slot (the advected solid, MODEL.md §3)
+  std::vector<double> hslot;  // [cell*(n-1) + s]
   const double* phases(PetscInt cell) const { return &phase[cell * n]; }
 };
 

@@ -1,8 +1,9 @@
 // TS set-up from options and the pre/post-step hooks: the only place that knows the order
 // of things in a step.
-//   pre-step : stable step from the current state (MODEL.md §4), clipped to the end time
+//   pre-step : stable step from the current state (MODEL.md §4), clipped to the end time;
+//              then the grain velocities for that step (and the advection limit)
 //   RHS      : rhs_evaluate (explicit types integrate the whole right-hand side)
-//   post-step: simplex projection, non-finite check, monitor line, output
+//   post-step: non-finite check, simplex projection, grain displacements, monitor, output
 #pragma once
 #include <petscts.h>
 
@@ -11,6 +12,7 @@
 #include "pfsinter/diagnostics.hpp"
 #include "pfsinter/output.hpp"
 #include "pfsinter/stable_step.hpp"
+#include "pfsinter/velocity.hpp"
 
 namespace pfs {
 
@@ -31,6 +33,11 @@ struct Stepper {
   PetscInt last_output_step = -1;
   std::string failure;      // non-empty when a hook stopped the run
   Diagnostics diag;         // of the last output
+  GrainMotion* motion = nullptr;  // grain velocities (DO: none move)
+  MotionReport motion_report;     // of the last velocity update
+  PetscInt limited_steps = 0;     // steps whose MDi displacement was scaled down
+  double L0 = 0;                  // first–last grain distance at t = 0 (strain)
+  Vec3 axis0 = {1, 0, 0};         // its direction
 };
 
 // Creates the TS on the grid's DMDA, applies -ts_* options (default: forward Euler with the

@@ -77,3 +77,21 @@ def dihedral_angle(fields, dx, margin):
         d = abs(x_gb - centre[0])
         angles.append(np.degrees(2.0 * np.arccos(min(d / rho, 1.0))))
     return float(np.mean(angles)), angles
+
+
+def axial_extent(fields, dx):
+    """Outer extent of the solid along x on the row through the solid's centre line (2D):
+    the distance between the outermost 0.5-crossings of the solid fraction."""
+    solid = solid_fraction(fields)
+    if solid.ndim == 3:
+        solid = solid[solid.shape[0] // 2]
+    ny, nx = solid.shape
+    col = solid.sum(axis=1)
+    j = int(np.argmax(col))  # the row with the most solid: the axis of the pair
+    row = solid[j]
+    x = (np.arange(nx) + 0.5) * dx
+    inside = np.nonzero(row >= 0.5)[0]
+    i0, i1 = inside[0], inside[-1]
+    left = x[i0 - 1] + (0.5 - row[i0 - 1]) / (row[i0] - row[i0 - 1]) * dx
+    right = x[i1] + (row[i1] - 0.5) / (row[i1] - row[i1 + 1]) * dx
+    return float(right - left)

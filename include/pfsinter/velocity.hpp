@@ -1,0 +1,80 @@
+// Grain velocities (MODEL.md §5): the velocity models behind one interface. They read the
+// fields and write only the grain table and the advection field the RHS uses.
+//   DO      v = 0
+//   ADV-μ   v_g = F_g/m_g, F_g = κ ∫_GB χ(μ − μ̂ − p_ext)(∇φ_g − ∇φ_β) dV (Wang-type)
+//   MDi     per-boundary vacancy absorption → displacement jumps Δu_ab → C u = Δu → v = u/Δt
+//   imposed a constant velocity for every grain (-test_velocity; tests of the advection)
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pfsinter/advection.hpp"
+#include "pfsinter/contact_solver.hpp"
+#include "pfsinter/contacts.hpp"
+#include "pfsinter/params.hpp"
+#include "pfsinter/velocity_params.hpp"
+#include "pfsinter/scene.hpp"
+#include "pfsinter/stencil.hpp"
+
+namespace pfs {
+
+// Ω N_A / V_m with Ω in units of l0³ = 1e-24 m³ and V_m = 7.1e-6 m³/mol (paper, Table 1).
+double vacancy_volume_factor(double omega);
+
+// What one velocity update found, for the log and the time series.
+struct MotionReport {
+  bool updated = false;
+  double max_speed = 0;       // max |v_g|
+  double limit_factor = 1;    // MDi: factor applied to u by the displacement limit (1: none)
+  PetscInt contacts = 0;
+  std::array<double, 3> rrmse = {0, 0, 0};  // -displacement both: LSQR vs linear fit
+  PetscInt lsqr_iterations = 0;
+};
+
+class GrainMotion {
+ public:
+  GrainMotion(MPI_Comm comm, const MotionParams& p) : comm_(comm), p_(p), solver_(comm) {}
+  ~GrainMotion();
+  GrainMotion(const GrainMotion&) = delete;
+  GrainMotion& operator=(const GrainMotion&) = delete;
+  bool moves() const { return p_.model != MotionModel::DO; }
+  const MotionParams& params() const { return p_; }
+
+  // Grain table from the scene (ids, slots, first barycentres), then masses from the fields.
+  PetscErrorCode init(const Grid& g, const Scene& s, Vec U);
+  // Velocities for a step of length dt from the state U (Uloc: a ghosted work vector).
+  PetscErrorCode update(const Grid& g, const ModelParams& m, Vec U, Vec Uloc, double dt,
+                        MotionReport* rep);
+  // Largest step the advection allows with the current velocities (ADV-μ, imposed).
+  double cfl_step(const Grid& g) const;
+  // Accumulates the rigid displacement of the step just taken.
+  void advance(double dt);
+  PetscErrorCode refresh_table(const Grid& g, Vec U);  // masses and barycentres only
+
+  const GrainTable& table() const { return table_; }
+  const AdvectionField& field() const { return field_; }
+  const std::vector<Vec3>& displacement() const { return total_u_; }  // Σ v dt per grain
+  const std::vector<PetscInt>& contact_count() const { return ncontacts_; }
+
+ private:
+  PetscErrorCode surface_mu(const Grid& g, const ModelParams& m, Vec Uloc, std::vector<double>* mu_g,
+                            std::vector<double>* w_g, double* mu_global);
+  PetscErrorCode advmu_velocities(const Grid& g, const ModelParams& m, Vec Uloc, MotionReport* rep);
+  PetscErrorCode mdi_velocities(const Grid& g, const ModelParams& m, Vec U, Vec Uloc, double dt,
+                                MotionReport* rep);
+  void count_contacts(const std::vector<Contact>& all);
+
+  MPI_Comm comm_;
+  MotionParams p_;
+  GrainTable table_;
+  AdvectionField field_;
+  ContactSolver solver_;
+  std::vector<Vec3> total_u_;
+  std::vector<PetscInt> ncontacts_;
+  CellCache cache_;
+  DM jump_dm_ = nullptr;  // dof-1 layout of the per-cell jump density ΩΔn
+  Vec jump_ = nullptr;
+};
+
+}  // namespace pfs

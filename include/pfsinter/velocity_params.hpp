@@ -1,0 +1,32 @@
+// Parameters of the grain velocity models (MODEL.md §5); see velocity.hpp.
+#pragma once
+#include <array>
+#include <string>
+
+#include "pfsinter/contact_solver.hpp"
+
+namespace pfs {
+
+// Face reconstruction of the advective fluxes (advection.hpp).
+enum class Limiter { Upwind, Minmod, VanLeer, MC };
+Limiter parse_limiter(const std::string& s);  // upwind|minmod|vanleer|mc
+
+enum class MotionModel { DO, AdvMu, MDi, Imposed };
+
+struct MotionParams {
+  MotionModel model = MotionModel::DO;
+  double kappa = 3200;      // ADV-μ stiffness
+  double t_r = 1e-8;        // MDi GB relaxation time
+  double omega = 1.22e-5;   // atomic volume [l0³]: ΩΔn = (Ω N_A / V_m) Δc (paper's n = c N_A/V_m)
+  double p_ext = 0;         // external isotropic pressure, a shift of μ̂
+  DisplacementMethod displacement = DisplacementMethod::Lsqr;
+  bool mu_hat_global = false;  // MDi: one surface μ̂ for all boundaries (default: per boundary)
+  bool absorb_only = false;    // MDi: a boundary that would emit (push apart) does not move
+  int interval = 1;            // steps between velocity updates
+  double disp_limit = 0.5;     // |u_g| ≤ C Δx per step (MDi), CFL number (ADV-μ, imposed)
+  double g_T = 0.14;           // GB region φ_aφ_b ≥ g_T
+  Limiter limiter = Limiter::VanLeer;
+  std::array<double, 3> imposed = {0, 0, 0};
+};
+
+}  // namespace pfs

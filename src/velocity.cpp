@@ -1,0 +1,258 @@
+#include "pfsinter/velocity.hpp"
+
+#include <cmath>
+
+#include "pfsinter/gb_integrals.hpp"
+#include "pfsinter/model.hpp"
+
+namespace pfs {
+
+double vacancy_volume_factor(double omega) {
+  const double l0_cubed = 1e-24, avogadro = 6.02214076e23, molar_volume = 7.1e-6;
+  return omega * l0_cubed * avogadro / molar_volume;
+}
+
+GrainMotion::~GrainMotion() {
+  VecDestroy(&jump_);
+  DMDestroy(&jump_dm_);
+}
+
+PetscErrorCode GrainMotion::init(const Grid& g, const Scene& s, Vec U) {
+  PetscFunctionBeginUser;
+  table_.dim = g.dim;
+  table_.grains.clear();
+  for (size_t i = 0; i < s.grains.size(); ++i) {
+    Grain gr;
+    gr.id = static_cast<PetscInt>(i);
+    gr.slot = s.grains[i].slot;
+    for (int d = 0; d < 3; ++d) gr.x[d] = s.grains[i].centre[d];
+    table_.grains.push_back(gr);
+  }
+  PetscCall(grain_table_update(g, U, &table_));
+  total_u_.assign(table_.grains.size(), Vec3{0, 0, 0});
+  ncontacts_.assign(table_.grains.size(), 0);
+  field_.active = moves();
+  field_.limiter = p_.limiter;
+  field_.velocity.assign(table_.grains.size(), Vec3{0, 0, 0});
+  PetscCall(advection_owner_map(g, table_, &field_));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode GrainMotion::refresh_table(const Grid& g, Vec U) {
+  PetscFunctionBeginUser;
+  PetscCall(grain_table_update(g, U, &table_));
+  PetscFunctionReturn(0);
+}
+
+double GrainMotion::cfl_step(const Grid& g) const {
+  double vmax = 0;
+  for (const auto& v : field_.velocity) vmax = std::max(vmax, std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+  return vmax > 0 ? p_.disp_limit * g.dx / vmax : 1e300;
+}
+
+void GrainMotion::advance(double dt) {
+  for (size_t i = 0; i < total_u_.size(); ++i)
+    for (int d = 0; d < 3; ++d) total_u_[i][d] += field_.velocity[i][d] * dt;
+}
+
+void GrainMotion::count_contacts(const std::vector<Contact>& all) {
+  ncontacts_.assign(table_.grains.size(), 0);
+  for (const auto& c : all) {
+    ++ncontacts_[c.a];
+    ++ncontacts_[c.b];
+  }
+}
+
+PetscErrorCode GrainMotion::update(const Grid& g, const ModelParams& m, Vec U, Vec Uloc, double dt,
+                                   MotionReport* rep) {
+  PetscFunctionBeginUser;
+  *rep = MotionReport{};
+  rep->updated = true;
+  PetscCall(grain_table_update(g, U, &table_));
+  PetscCall(advection_owner_map(g, table_, &field_));
+  PetscCall(DMGlobalToLocal(g.da, U, INSERT_VALUES, Uloc));
+  switch (p_.model) {
+    case MotionModel::DO:
+      break;
+    case MotionModel::Imposed:
+      for (auto& v : field_.velocity) v = p_.imposed;
+      break;
+    case MotionModel::AdvMu:
+      PetscCall(advmu_velocities(g, m, Uloc, rep));
+      break;
+    case MotionModel::MDi:
+      PetscCall(mdi_velocities(g, m, U, Uloc, dt, rep));
+      break;
+  }
+  for (size_t i = 0; i < table_.grains.size(); ++i) {
+    table_.grains[i].v = field_.velocity[i];
+    const auto& v = field_.velocity[i];
+    rep->max_speed = std::max(rep->max_speed, std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+  }
+  PetscFunctionReturn(0);
+}
+
+// Per grain: Σ 4φ_Vφ_s μ and Σ 4φ_Vφ_s over the grain's cells (its free surface), and the
+// global surface mean μ̂ = Σ 4φ_V(1 − φ_V) μ / Σ 4φ_V(1 − φ_V).
+PetscErrorCode GrainMotion::surface_mu(const Grid& g, const ModelParams& m, Vec Uloc,
+                                       std::vector<double>* mu_g, std::vector<double>* w_g,
+                                       double* mu_global) {
+  PetscFunctionBeginUser;
+  Box b;
+  PetscCall(grid_box(g, &b));
+  const PetscScalar* u;
+  PetscCall(VecGetArrayRead(Uloc, &u));
+  fill_cell_cache(g, b, m, u, &cache_);
+  PetscCall(VecRestoreArrayRead(Uloc, &u));
+  const size_t N = table_.grains.size();
+  std::vector<double> sums(2 * N + 2, 0.0);
+  for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
+    for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
+      for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
+        const PetscInt c = b.gindex(i, j, k);
+        const double* p = cache_.phases(c);
+        const double mu = cache_.mu[c];
+        if (p[model::kVapour] <= 0) continue;
+        for (int s = 0; s < g.K; ++s) {
+          const PetscInt gr = field_.owner[c * g.K + s];
+          if (gr < 0 || p[1 + s] <= 0) continue;
+          const double w = 4.0 * p[model::kVapour] * p[1 + s];
+          sums[2 * gr] += w * mu;
+          sums[2 * gr + 1] += w;
+          sums[2 * N] += w * mu;
+          sums[2 * N + 1] += w;
+        }
+      }
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, sums.data(), static_cast<int>(sums.size()), MPI_DOUBLE,
+                             MPI_SUM, comm_));
+  mu_g->assign(N, 0.0);
+  w_g->assign(N, 0.0);
+  for (size_t q = 0; q < N; ++q) {
+    (*mu_g)[q] = sums[2 * q];
+    (*w_g)[q] = sums[2 * q + 1];
+  }
+  *mu_global = sums[2 * N + 1] > 0 ? sums[2 * N] / sums[2 * N + 1] : 0.0;
+  PetscFunctionReturn(0);
+}
+
+namespace {
+
+// Central difference of slot s (phase index 1+s) in direction d; one-sided at the boundary.
+double slot_gradient(const Grid& g, const Stencil& st, const CellCache& cc, PetscInt c,
+                     const PetscInt ijk[3], int a, int d) {
+  const PetscInt e = st.stride(d);
+  const bool lo = ijk[d] > 0, hi = ijk[d] < g.N[d] - 1;
+  const double pc = cc.phases(c)[a];
+  const double pl = lo ? cc.phases(c - e)[a] : pc, ph = hi ? cc.phases(c + e)[a] : pc;
+  const double span = (lo && hi) ? 2.0 : ((lo || hi) ? 1.0 : 0.0);
+  return span > 0 ? (ph - pl) / (span * g.dx) : 0.0;
+}
+
+}  // namespace
+
+PetscErrorCode GrainMotion::advmu_velocities(const Grid& g, const ModelParams& m, Vec Uloc,
+                                             MotionReport* rep) {
+  PetscFunctionBeginUser;
+  std::vector<double> mu_g, w_g;
+  double mu_hat;
+  PetscCall(surface_mu(g, m, Uloc, &mu_g, &w_g, &mu_hat));  // fills cache_ from Uloc
+  Box b;
+  PetscCall(grid_box(g, &b));
+  const Stencil st(g, b);
+  const size_t N = table_.grains.size();
+  std::vector<double> F(3 * N, 0.0);
+  const double dv = g.cell_volume();
+  for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
+    for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
+      for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
+        const PetscInt c = b.gindex(i, j, k), ijk[3] = {i, j, k};
+        const double* p = cache_.phases(c);
+        // c_S(μ) − c_eq = χ(μ − μ̂ − p_ext): the solid's excess, not the mixture's.
+        const double excess = m.chi * (cache_.mu[c] - mu_hat - p_.p_ext);
+        for (int s1 = 0; s1 < g.K; ++s1)
+          for (int s2 = s1 + 1; s2 < g.K; ++s2) {
+            if (p[1 + s1] * p[1 + s2] < p_.g_T) continue;
+            const PetscInt g1 = field_.owner[c * g.K + s1], g2 = field_.owner[c * g.K + s2];
+            if (g1 < 0 || g2 < 0) continue;
+            for (int d = 0; d < g.dim; ++d) {
+              const double diff = slot_gradient(g, st, cache_, c, ijk, 1 + s1, d) -
+                                  slot_gradient(g, st, cache_, c, ijk, 1 + s2, d);
+              F[3 * g1 + d] += p_.kappa * excess * diff * dv;
+              F[3 * g2 + d] -= p_.kappa * excess * diff * dv;
+            }
+          }
+      }
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, F.data(), static_cast<int>(F.size()), MPI_DOUBLE, MPI_SUM, comm_));
+  for (size_t q = 0; q < N; ++q)
+    for (int d = 0; d < 3; ++d)
+      field_.velocity[q][d] = table_.grains[q].mass > 0 ? F[3 * q + d] / table_.grains[q].mass : 0.0;
+  (void)rep;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, Vec U, Vec Uloc,
+                                           double dt, MotionReport* rep) {
+  PetscFunctionBeginUser;
+  std::vector<double> mu_g, w_g;
+  double mu_hat;
+  PetscCall(surface_mu(g, m, Uloc, &mu_g, &w_g, &mu_hat));
+  // Relaxation n → n_eq over the step, integrated exactly: the factor 1 − exp(−Δt/t_r).
+  const double relax = -std::expm1(-dt / p_.t_r);
+  const double f_omega = vacancy_volume_factor(p_.omega);
+  // The per-cell part of ΩΔn = f_Ω χ (μ̂ + p_ext − μ) relax: −f_Ω χ μ relax; the μ̂ part is a
+  // constant per boundary and is added through the boundary's mean normal below.
+  if (!jump_dm_) {
+    PetscCall(gb_jump_dm(g, &jump_dm_));
+    PetscCall(DMCreateGlobalVector(jump_dm_, &jump_));
+  }
+  {
+    Box b;
+    PetscCall(grid_box(g, &b));
+    PetscScalar* s;
+    PetscCall(VecGetArray(jump_, &s));
+    for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
+      for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
+        for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i)
+          s[b.oindex(i, j, k)] = -f_omega * m.chi * cache_.mu[b.gindex(i, j, k)] * relax;
+    PetscCall(VecRestoreArray(jump_, &s));
+  }
+  std::vector<Contact> all;
+  GbParams gp;
+  gp.eps = m.eps;
+  gp.g_T = p_.g_T;
+  PetscCall(gb_contacts(g, U, jump_, table_, gp, &all));
+  const double l0 = m.l0();
+  for (auto& c : all) {
+    const double wsum = w_g[c.a] + w_g[c.b];
+    const double mh = (!p_.mu_hat_global && wsum > 0) ? (mu_g[c.a] + mu_g[c.b]) / wsum : mu_hat;
+    const double k = f_omega * m.chi * (mh + p_.p_ext) * relax * l0 / c.V;
+    for (int d = 0; d < 3; ++d) c.du[d] += k * c.nbar[d];
+    if (p_.absorb_only && c.du[0] * c.nbar[0] + c.du[1] * c.nbar[1] + c.du[2] * c.nbar[2] < 0)
+      c.du = {0, 0, 0};
+  }
+  count_contacts(all);
+  rep->contacts = static_cast<PetscInt>(all.size());
+  const size_t N = table_.grains.size();
+  for (auto& v : field_.velocity) v = {0, 0, 0};
+  if (all.empty()) PetscFunctionReturn(0);  // nothing touches: nothing moves
+  int size;
+  PetscCallMPI(MPI_Comm_size(comm_, &size));
+  label_components(all, &table_);
+  const Ownership own = ownership_metis(static_cast<PetscInt>(N), all, size);
+  const ContactSet rows = distribute(comm_, g.dim, all, own);
+  PetscCall(solver_.build(table_, rows, own));
+  Displacements disp;
+  PetscCall(solver_.solve(table_, rows, p_.displacement, &disp));
+  rep->rrmse = disp.rrmse;
+  for (int d = 0; d < 3; ++d) rep->lsqr_iterations += disp.lsqr_iterations[d];
+  std::vector<Vec3> u = disp.used();
+  double umax = 0;
+  for (const auto& x : u) umax = std::max(umax, std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]));
+  // The displacement per step does not shrink with Δt: limit it, uniformly (keeps momentum).
+  if (umax > p_.disp_limit * g.dx) rep->limit_factor = p_.disp_limit * g.dx / umax;
+  for (size_t q = 0; q < N; ++q)
+    for (int d = 0; d < 3; ++d) field_.velocity[q][d] = u[q][d] * rep->limit_factor / dt;
+  PetscFunctionReturn(0);
+}
+
+}  // namespace pfs
