@@ -44,17 +44,17 @@ PetscErrorCode simulate(int* exit_code) {
   st.run = p.run;
   st.t_end = scene.t_end;
   PetscCall(stepper_setup(&st));
+  Vec U;
+  PetscCall(DMCreateGlobalVector(grid.da, &U));
+  PetscCall(scene_initialise(scene, grid, p.model, U));
+  PetscCall(motion.init(grid, scene, U));
+  st.motion = &motion;
   // Every option has now been queried: a leftover is a misspelling.
   check_unused_options();
 
   Output out;
   out.open(comm, p.run.output, grid);
   st.output = &out;
-  Vec U;
-  PetscCall(DMCreateGlobalVector(grid.da, &U));
-  PetscCall(scene_initialise(scene, grid, p.model, U));
-  PetscCall(motion.init(grid, scene, U));
-  st.motion = &motion;
   PetscCall(PetscPrintf(comm,
                         "pfsinter: scene %s, %dD grid %lld x %lld x %lld, %d slots, %zu grains, "
                         "end time %g\n",

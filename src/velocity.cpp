@@ -35,6 +35,16 @@ PetscErrorCode GrainMotion::init(const Grid& g, const Scene& s, Vec U) {
   field_.limiter = p_.limiter;
   field_.velocity.assign(table_.grains.size(), Vec3{0, 0, 0});
   PetscCall(advection_owner_map(g, table_, &field_));
+  if (p_.model == MotionModel::MDi) {
+    // The contact KSP is built at the first velocity update; configuring one now reads the
+    // -contact_* options before set-up checks for unused options, and fails early on bad ones.
+    KSP probe;
+    PetscCall(KSPCreate(comm_, &probe));
+    PetscCall(KSPSetOptionsPrefix(probe, "contact_"));
+    PetscCall(KSPSetType(probe, KSPLSQR));
+    PetscCall(KSPSetFromOptions(probe));
+    PetscCall(KSPDestroy(&probe));
+  }
   PetscFunctionReturn(0);
 }
 

@@ -56,3 +56,12 @@ def simplex_error(fields):
     lo = min(float(p.min()) for p in phis)
     hi = max(float(p.max()) for p in phis)
     return float(np.abs(total - 1).max()), lo, hi
+
+
+def read_grains(outdir, grain=0):
+    """Rows of grains.csv for one grain id, as dicts of floats, in time order."""
+    import csv
+
+    with open(os.path.join(outdir, "grains.csv"), newline="") as f:
+        rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+    return [r for r in rows if int(r["id"]) == grain]

@@ -1,0 +1,26 @@
+# -scene packing (issue 6): tests of the packing scene and the performance benchmark.
+set(PFS_PACKINGS_DIR "${CMAKE_SOURCE_DIR}/../shared/data/packings" CACHE PATH "shared sphere packings")
+
+add_executable(pfsinter_packing_tests
+  ${CMAKE_SOURCE_DIR}/tests/unit/petsc_main.cpp
+  ${CMAKE_SOURCE_DIR}/tests/packing/test_scene_packing.cpp)
+target_link_libraries(pfsinter_packing_tests PRIVATE pfsinter_lib GTest::gtest)
+target_compile_definitions(pfsinter_packing_tests PRIVATE PFS_PACKINGS_DIR="${PFS_PACKINGS_DIR}" PFS_TEST_TMP="${CMAKE_BINARY_DIR}")
+target_compile_options(pfsinter_packing_tests PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
+
+enable_testing()
+pfs_add_mpi_test(packing_unit_1rank 1 $<TARGET_FILE:pfsinter_packing_tests>)
+pfs_add_mpi_test(packing_unit_2ranks 2 $<TARGET_FILE:pfsinter_packing_tests>)
+
+add_test(NAME packing_cli
+         COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/packing/test_packing_cli.py
+                 $<TARGET_FILE:pfsinter> ${CMAKE_BINARY_DIR}/packing_cli ${PFS_PACKINGS_DIR}
+                 ${CMAKE_SOURCE_DIR}/tests/contacts/data/malformed.cloud)
+set_tests_properties(packing_cli PROPERTIES ENVIRONMENT
+  "PYTHONPATH=${CMAKE_SOURCE_DIR}/python;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;MPIEXEC=${MPIEXEC_EXECUTABLE}")
+
+# Benchmarks (bench/run_all): STREAM triad, RHS throughput, K dependence, contact update, memory.
+add_executable(pfsinter-bench ${CMAKE_SOURCE_DIR}/bench/pfsinter_bench.cpp)
+target_link_libraries(pfsinter-bench PRIVATE pfsinter_lib)
+target_compile_options(pfsinter-bench PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
+set_target_properties(pfsinter-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
