@@ -17,6 +17,15 @@ cases = [
     (["-dt_factor", "0"], "-dt_factor"),
     (["-mu_init", "maybe"], "-mu_init"),
     (["-output", "/proc/forbidden/out"], "-output"),
+    (["-model", "wang"], "-model"),
+    (["-model", "mdi", "-t_r", "0"], "-t_r"),
+    (["-model", "mdi", "-t_r", "-1e-8"], "-t_r"),
+    (["-model", "advmu", "-kappa", "-1"], "-kappa"),
+    (["-displacement", "qr"], "-displacement"),
+    (["-advection", "superbee"], "-advection"),
+    (["-test_velocity", "1,x"], "-test_velocity"),
+    (["-scene", "block_chain", "-pore_radius", "12"], "-pore_radius"),
+    (["-velocity_interval", "0"], "-velocity_interval"),
 ]
 for i, (opts, name) in enumerate(cases):
     out = f"{scratch}/case_{i}"
