@@ -1,5 +1,5 @@
 # User tooling: the options reference generator and the tests of the python tools
-# (sweeps). Included from the top-level CMakeLists.txt.
+# (sweeps, figures). Included from the top-level CMakeLists.txt.
 
 # docs/options.md from the one options table; no PETSc initialisation needed.
 add_executable(pfsinter-options-doc ${CMAKE_SOURCE_DIR}/tools/pfsinter_options_doc.cpp)
@@ -23,7 +23,7 @@ add_test(NAME options_doc_check
                  ${CMAKE_CURRENT_BINARY_DIR}/tools_options_doc)
 
 # Python tools against real (small) runs of the program.
-foreach(t IN ITEMS sweep)
+foreach(t IN ITEMS sweep python_figures)
   add_test(NAME ${t}
            COMMAND ${PFS_TOOLS_PY} ${PFS_TOOLS_TEST_DIR}/test_${t}.py
                    $<TARGET_FILE:pfsinter> ${CMAKE_CURRENT_BINARY_DIR}/tools_${t})

@@ -1,0 +1,282 @@
+"""Measures of a microstructure (MODEL.md §7): grains, strain, neck, density, coordination.
+
+Fields are dicts as `Run.fields()` returns them: `phi_<slot>`, `phi_vapour`, `mu`, `c`,
+arrays in (y, x) or (z, y, x) order; lengths are in the run's units (cell size `dx`,
+`grid_spacing(run_dir)` reads it from fields.xmf).
+
+Grains vs slots: one slot holds several grains that never touch (graph colouring), so a
+grain is a connected region of one slot in the label map (label = argmax of φ over vapour
+and slots, vapour = background). When the output holds a grain-id field (dataset
+`grain_id`), that field is the label map instead.
+"""
+import xml.etree.ElementTree as ET
+
+import numpy as np
+from scipy import ndimage
+
+
+def grid_spacing(run_dir):
+    """Cell size Δx from the run's fields.xmf (its Geometry's DXDY(DZ) item)."""
+    root = ET.parse(f"{run_dir}/fields.xmf").getroot()
+    geo = root.find(".//Geometry")
+    if geo is None or len(geo.findall("DataItem")) < 2:
+        raise ValueError(f"{run_dir}/fields.xmf: no Geometry with origin and spacing")
+    return float(geo.findall("DataItem")[1].text.split()[0])
+
+
+def slot_names(fields):
+    return sorted((k for k in fields if k.startswith("phi_") and k != "phi_vapour"),
+                  key=lambda k: int(k[4:]))
+
+
+def interpolation_weights(fields):
+    """h_α of every phase, vapour first: 3φ² − 2φ³ + 2φ Σ_{β<δ; β,δ≠α} φ_βφ_δ (MODEL.md §2)."""
+    phis = np.array([fields["phi_vapour"]] + [fields[k] for k in slot_names(fields)])
+    s = phis.sum(axis=0)
+    q = (phis * phis).sum(axis=0)
+    pairs_without = 0.5 * ((s - phis) ** 2 - (q - phis * phis))
+    return 3 * phis**2 - 2 * phis**3 + 2 * phis * pairs_without
+
+
+def solid_weight(fields):
+    """h_S = Σ over grains of h_α (the solid's share of each cell)."""
+    return interpolation_weights(fields)[1:].sum(axis=0)
+
+
+def label_map(fields):
+    """Integer grain labels (0 = vapour) and the slot of each label (index = label).
+
+    A grain is a face-connected region of one slot where that slot has the largest φ.
+    """
+    if "grain_id" in fields:
+        ids = np.rint(fields["grain_id"]).astype(int)
+        return ids, None
+    names = slot_names(fields)
+    stack = np.array([fields["phi_vapour"]] + [fields[k] for k in names])
+    arg = np.argmax(stack, axis=0)
+    labels = np.zeros(arg.shape, dtype=int)
+    slot_of = [-1]
+    for s in range(len(names)):
+        comp, n = ndimage.label(arg == s + 1)
+        labels[comp > 0] = comp[comp > 0] + len(slot_of) - 1
+        slot_of += [s] * n
+    return labels, np.array(slot_of)
+
+
+def cell_centres(shape, dx):
+    """Coordinates (x, y[, z]) of the cell centres, each an array of `shape`."""
+    axes = [(np.arange(n) + 0.5) * dx for n in shape]
+    grids = np.meshgrid(*axes, indexing="ij")
+    return grids[::-1]  # arrays are (z,) y, x: coordinate x is the last axis
+
+
+def grain_barycentres(fields, dx):
+    """{label: (x, y[, z])}: φ-weighted barycentre of each grain of the label map.
+
+    Every cell's φ of a slot counts for the nearest grain of that slot, so diffuse
+    interfaces are included (slot-mates are further apart than two interface widths).
+    With a grain-id field, the weight is h_S inside each grain's label region.
+    """
+    labels, slot_of = label_map(fields)
+    coords = cell_centres(labels.shape, dx)
+    out = {}
+    if slot_of is None:
+        w = solid_weight(fields)
+        for g in np.unique(labels[labels > 0]):
+            m = labels == g
+            out[int(g)] = np.array([(c[m] * w[m]).sum() / w[m].sum() for c in coords])
+        return out
+    names = slot_names(fields)
+    for s, name in enumerate(names):
+        mine = np.nonzero(slot_of == s)[0]
+        if mine.size == 0:
+            continue
+        region = np.isin(labels, mine)
+        _, idx = ndimage.distance_transform_edt(~region, return_indices=True)
+        nearest = labels[tuple(idx)]
+        phi = fields[name]
+        for g in mine:
+            w = np.where(nearest == g, phi, 0.0)
+            out[int(g)] = np.array([(c * w).sum() / w.sum() for c in coords])
+    return out
+
+
+def end_grains(bary):
+    """Labels of the first and last grain along x."""
+    order = sorted(bary, key=lambda g: bary[g][0])
+    return order[0], order[-1]
+
+
+def end_distance(fields, dx):
+    """L: distance of the barycentres of the first and last grain along x (MODEL.md §7)."""
+    bary = grain_barycentres(fields, dx)
+    if len(bary) < 2:
+        raise ValueError("fewer than two grains: no strain")
+    a, b = end_grains(bary)
+    return float(np.linalg.norm(bary[b] - bary[a]))
+
+
+def strain_series(series):
+    """e(t) = (L(t) − L(0))/L(0) from the time series: its `strain` column when it has one,
+    else from `centre_distance` (two particles). None when neither is usable."""
+    if series is None:
+        return None
+    if "strain" in series and np.isfinite(series["strain"]).any():
+        return np.asarray(series["strain"], dtype=float)
+    if "centre_distance" in series:
+        L = np.asarray(series["centre_distance"], dtype=float)
+        if np.isfinite(L).all() and L[0] > 0:
+            return L / L[0] - 1.0
+    return None
+
+
+def strain_frames(run, dx, frames=None):
+    """(times, e) from the fields: barycentre distance of the first and last grain."""
+    idx = list(range(len(run.frames))) if frames is None else list(frames)
+    times, L = [], []
+    for i in idx:
+        f, t = run.fields(i)
+        times.append(t)
+        L.append(end_distance(f, dx))
+    L = np.array(L)
+    return np.array(times), L / L[0] - 1.0
+
+
+def contact_pairs(labels):
+    """Set of (a, b), a < b, of grain labels that share a cell face (vapour excluded)."""
+    pairs = set()
+    for axis in range(labels.ndim):
+        lo = np.take(labels, range(labels.shape[axis] - 1), axis=axis).ravel()
+        hi = np.take(labels, range(1, labels.shape[axis]), axis=axis).ravel()
+        m = (lo != hi) & (lo > 0) & (hi > 0)
+        for a, b in set(zip(lo[m].tolist(), hi[m].tolist())):
+            pairs.add((min(a, b), max(a, b)))
+    return pairs
+
+
+def solid_bounding_box(fields, dx, level=0.5):
+    """(lower, upper) corners (x, y[, z]) of the solid: per axis, the outermost `level`
+    crossings of the largest h_S over the other axes, interpolated between cell centres."""
+    hs = solid_weight(fields)
+    lo, hi = [], []
+    for axis in reversed(range(hs.ndim)):  # x first
+        prof = hs.max(axis=tuple(a for a in range(hs.ndim) if a != axis))
+        inside = np.nonzero(prof >= level)[0]
+        if inside.size == 0:
+            raise ValueError("no solid in the fields")
+        i, j = inside[0], inside[-1]
+        x = (np.arange(prof.size) + 0.5) * dx
+        if i > 0:
+            lo.append(x[i - 1] + (level - prof[i - 1]) / (prof[i] - prof[i - 1]) * dx)
+        else:
+            lo.append(0.0)
+        if j < prof.size - 1:
+            hi.append(x[j] + (prof[j] - level) / (prof[j] - prof[j + 1]) * dx)
+        else:
+            hi.append(prof.size * dx)
+    return np.array(lo), np.array(hi)
+
+
+def density(fields, dx):
+    """Solid volume ∫h_S dV over the volume of the solid's bounding box (MODEL.md §7)."""
+    lo, hi = solid_bounding_box(fields, dx)
+    vol = solid_weight(fields).sum() * dx ** fields["phi_vapour"].ndim
+    return float(vol / np.prod(hi - lo))
+
+
+def coordination(fields, dx, margin=0.0):
+    """Mean coordination number: contacts per grain, over the grains whose barycentre lies
+    inside the solid's bounding box shrunk by `margin` (length units) on every side (MODEL.md
+    §7 uses 32 Δx·(R/8)). Returns (mean, {label: contacts}); mean is nan with no grain."""
+    labels, _ = label_map(fields)
+    pairs = contact_pairs(labels)
+    bary = grain_barycentres(fields, dx)
+    lo, hi = solid_bounding_box(fields, dx)
+    counts = {g: 0 for g in bary}
+    for a, b in pairs:
+        counts[a] = counts.get(a, 0) + 1
+        counts[b] = counts.get(b, 0) + 1
+    inner = {g: n for g, n in counts.items()
+             if g in bary and np.all(bary[g] > lo + margin) and np.all(bary[g] < hi - margin)}
+    mean = float(np.mean(list(inner.values()))) if inner else float("nan")
+    return mean, inner
+
+
+def german_coordination(f):
+    """German's relation N_c = 2 + 11 f² (f = density), for comparison."""
+    return 2.0 + 11.0 * np.asarray(f) ** 2
+
+
+def _section_size(solid, centre, normal, dx, half_width):
+    """Size of the solid's connected section through `centre` normal to `normal`: length
+    (2D, between the interpolated 0.5 crossings) or area (3D, sampled at Δx/4) of the part
+    where the solid fraction 1 − φ_V ≥ 0.5."""
+    d = solid.ndim
+    h = 0.25 * dx
+    n = int(np.ceil(half_width / h))
+    s = np.arange(-n, n + 1) * h
+    normal = normal / np.linalg.norm(normal)
+    if d == 2:
+        t = np.array([-normal[1], normal[0]])
+        pts = [centre + si * t for si in s]
+        shape = (s.size,)
+    else:
+        a = np.array([1.0, 0, 0]) if abs(normal[0]) < 0.9 else np.array([0, 1.0, 0])
+        t1 = np.cross(normal, a)
+        t1 /= np.linalg.norm(t1)
+        t2 = np.cross(normal, t1)
+        pts = [centre + si * t1 + sj * t2 for si in s for sj in s]
+        shape = (s.size, s.size)
+    pts = np.array(pts)
+    # map_coordinates wants array-index order: (z,) y, x, at cell centres (i + ½)Δx.
+    idx = [pts[:, k] / dx - 0.5 for k in reversed(range(d))]
+    vals = ndimage.map_coordinates(solid, idx, order=1, cval=0.0).reshape(shape)
+    mid = tuple(x // 2 for x in shape)
+    if vals[mid] < 0.5:
+        return 0.0
+    if d == 2:  # the two 0.5 crossings either side of the centre, interpolated
+        ends = []
+        for step in (1, -1):
+            i = n
+            while 0 <= i + step < s.size and vals[i + step] >= 0.5:
+                i += step
+            j = i + step
+            if not 0 <= j < s.size:
+                ends.append(s[i])
+                continue
+            ends.append(s[i] + step * h * (vals[i] - 0.5) / (vals[i] - vals[j]))
+        return float(ends[0] - ends[1])
+    comp, _ = ndimage.label(vals >= 0.5)
+    return float((comp == comp[mid]).sum()) * h ** (d - 1)
+
+
+def necks(fields, dx):
+    """{(a, b): neck radius} of every contact: the solid's section through the grain
+    boundary's centre (barycentre of φ_aφ_b restricted to the two grains), normal to the
+    line of the barycentres; 2D: half its length, 3D: radius of the circle of its area."""
+    labels, slot_of = label_map(fields)
+    bary = grain_barycentres(fields, dx)
+    solid = 1.0 - fields["phi_vapour"]
+    coords = cell_centres(labels.shape, dx)
+    names = slot_names(fields)
+    out = {}
+    for a, b in sorted(contact_pairs(labels)):
+        ab = bary[b] - bary[a]
+        if slot_of is not None:
+            near = ndimage.binary_dilation(np.isin(labels, [a, b]), iterations=3)
+            w = fields[names[slot_of[a]]] * fields[names[slot_of[b]]] * near
+        else:  # grain-id field: the face of the two labels
+            w = ndimage.binary_dilation(labels == a) & (labels == b)
+            w = w.astype(float)
+        if w.sum() <= 0:
+            continue
+        centre = np.array([(c * w).sum() / w.sum() for c in coords])
+        size = _section_size(solid, centre, ab, dx, 0.75 * np.linalg.norm(ab))
+        out[(a, b)] = 0.5 * size if solid.ndim == 2 else float(np.sqrt(size / np.pi))
+    return out
+
+
+def neck_size(fields, dx):
+    """Mean neck radius over all contacts (the one neck of two particles); nan if none."""
+    n = necks(fields, dx)
+    return float(np.mean(list(n.values()))) if n else float("nan")

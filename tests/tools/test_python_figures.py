@@ -1,0 +1,184 @@
+"""python/pfsinter measures (MODEL.md §7) on fields with known answers, against the program's
+own time series on small real runs, and python/figures.py: which figures each run supports,
+valid PNGs, atomic writes, reasons for skipped ones, one-line errors."""
+import glob
+import itertools
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "e2e"))
+from common import expect, finish, run  # noqa: E402
+from pfsinter import Run  # noqa: E402
+from pfsinter import grains as gr  # noqa: E402
+from pfsinter import measures as ms  # noqa: E402
+
+FIGURES = os.path.join(HERE, "..", "..", "python", "figures.py")
+exe, scratch = sys.argv[1], sys.argv[2]
+shutil.rmtree(scratch, ignore_errors=True)
+os.makedirs(scratch)
+rng = np.random.default_rng(7)
+
+
+def fields_from_slots(slots):
+    """Sharp fields: slot arrays (0/1), vapour the rest."""
+    f = {f"phi_{i}": s.astype(float) for i, s in enumerate(slots)}
+    f["phi_vapour"] = 1.0 - sum(f.values())
+    return f
+
+
+# --- h_α: Σ h = 1 on the simplex, and the formula against a brute-force pair sum ---
+pts = rng.dirichlet(np.ones(4), size=(50,)).T  # vapour + 3 slots at 50 cells
+f = {"phi_vapour": pts[0], **{f"phi_{i}": pts[1 + i] for i in range(3)}}
+h = ms.interpolation_weights(f)
+expect(np.abs(h.sum(axis=0) - 1).max() < 1e-12, "interpolation weights sum to 1 on the simplex")
+brute = np.array([3 * pts[a] ** 2 - 2 * pts[a] ** 3 + 2 * pts[a] * sum(
+    pts[b] * pts[c] for b, c in itertools.combinations(range(4), 2) if a not in (b, c))
+    for a in range(4)])
+expect(np.abs(h - brute).max() < 1e-14, "h_α = 3φ² − 2φ³ + 2φ Σ_{β<δ≠α} φ_βφ_δ")
+
+# --- density on sharp shapes: rectangle 1, two squares with a gap, a disc π/4 ---
+dx = 0.1
+ny, nx = 60, 80
+rect = np.zeros((ny, nx), bool)
+rect[10:30, 5:45] = True
+expect(abs(ms.density(fields_from_slots([rect]), dx) - 1) < 1e-12, "density of a rectangle = 1")
+a, gap = 12, 6
+sq0 = np.zeros((ny, nx), bool)
+sq1 = np.zeros((ny, nx), bool)
+sq0[20:20 + a, 10:10 + a] = True
+sq1[20:20 + a, 10 + a + gap:10 + 2 * a + gap] = True
+two = fields_from_slots([sq0, sq1])
+rho = ms.density(two, dx)
+expect(abs(rho - 2 * a / (2 * a + gap)) < 1e-12, f"density of two squares with a gap {rho:.6f}")
+yy, xx = np.mgrid[0:200, 0:200] + 0.5
+disc = (xx - 100) ** 2 + (yy - 100) ** 2 < 60**2
+rho = ms.density(fields_from_slots([disc]), dx)
+expect(abs(rho / (np.pi / 4) - 1) < 0.01, f"density of a sharp disc {rho:.4f} (π/4 = 0.7854)")
+bary = ms.grain_barycentres(two, dx)
+expect(np.allclose(sorted(b[0] for b in bary.values()),
+                   [(10 + a / 2) * dx, (10 + 1.5 * a + gap) * dx]), "barycentres of two squares")
+expect(abs(ms.end_distance(two, dx) - (a + gap) * dx) < 1e-12, "end-grain distance")
+expect(ms.coordination(two, dx)[0] == 0, "separated squares: no contacts")
+
+# --- coordination on a 3x3 block lattice, slots by 2x2 colouring (slot-mates never touch) ---
+n, w = 3, 10
+slots = [np.zeros((n * w + 10, n * w + 10), bool) for _ in range(4)]
+for i, j in itertools.product(range(n), range(n)):
+    slots[2 * (i % 2) + (j % 2)][5 + i * w:5 + (i + 1) * w, 5 + j * w:5 + (j + 1) * w] = True
+lat = fields_from_slots(slots)
+labels, slot_of = ms.label_map(lat)
+expect(labels.max() == 9, f"label map: 9 grains from 4 slots (got {labels.max()})")
+expect(len(ms.contact_pairs(labels)) == 12, "3x3 lattice: 12 contacts")
+mean, per = ms.coordination(lat, dx)
+expect(abs(mean - 24 / 9) < 1e-12 and sorted(per.values()) == [2] * 4 + [3] * 4 + [4],
+       f"3x3 lattice: N_c 2 (corners), 3 (edges), 4 (centre), mean {mean:.4f}")
+mean, per = ms.coordination(lat, dx, margin=1.2 * w * dx)
+expect(mean == 4 and len(per) == 1, "shrunk box keeps only the centre grain: N_c = 4")
+expect(abs(ms.german_coordination(0.5) - 4.75) < 1e-12, "German's relation 2 + 11 f²")
+
+# --- grains.csv: velocity profile over X_r and the end-grain strain ---
+gpath = os.path.join(scratch, "grains.csv")
+x0 = np.array([1.0, 2.0, 3.0, 4.0, 5.0])
+lines = ["time,id,x,y,z,vx,vy,vz,mass,contacts"]
+for t, scale in ((0.0, 1.0), (1.0, 0.9)):
+    for gid, x in zip((4, 2, 0, 1, 3), x0):  # ids not in x order
+        xs = 3 + (x - 3) * scale
+        lines.append(f"{t},{gid},{xs},1,0,{-0.5 * (xs - 3)},0,0,1,2")
+with open(gpath, "w") as fh:
+    fh.write("\n".join(lines) + "\n")
+table = gr.read_grains(gpath)
+t, xr, v = gr.velocity_profile(table)
+expect(t == 1.0 and np.allclose(xr, [0, 0.25, 0.5, 0.75, 1]), "X_r of five grains at the last time")
+expect(np.allclose(v, -0.5 * 0.9 * (x0 - 3)), "velocity profile carries each grain's v_x")
+ts, e = gr.end_strain(table)
+expect(np.allclose(e, [0, -0.1]), f"end-grain strain from grains.csv {e}")
+with open(os.path.join(scratch, "bad_grains.csv"), "w") as fh:
+    fh.write(lines[0] + "\n" + lines[1] + "\n0,1,oops,1,0,0,0,0,1,2\n")
+try:
+    gr.read_grains(os.path.join(scratch, "bad_grains.csv"))
+    expect(False, "malformed grains.csv rejected")
+except ValueError as err:
+    expect("bad_grains.csv:3" in str(err) and "oops" in str(err), f"malformed grains.csv: {err}")
+
+# --- real runs: measures against the program's own diagnostics ---
+small = ["-monitor_interval", "100", "-output_interval", "100"]
+tp = os.path.join(scratch, "tp")
+run(exe, ["-scene", "two_particle", "-radius", "8", "-ts_max_steps", "400"] + small, tp)
+r = Run(tp)
+dx = ms.grid_spacing(tp)
+expect(dx == 0.1, f"cell size from fields.xmf: {dx}")
+expect(len(r.frames) == len(r.series["time"]) == 5, "two_particle: 5 frames, 5 series rows")
+tf, ef = ms.strain_frames(r, dx)
+es = ms.strain_series(r.series)
+expect(np.allclose(tf, r.series["time"]) and np.abs(ef - es).max() < 1e-9,
+       f"strain from field barycentres = series strain (max diff {np.abs(ef - es).max():.1e}; "
+       f"end {ef[-1]:.3e})")
+neck = np.array([ms.neck_size(r.fields(i)[0], dx) for i in range(len(r.frames))])
+diff = np.abs(neck - r.series["neck"]).max()
+expect(diff < dx, f"neck (0.5 contour) within one cell of the series' integral neck ({diff:.3f})")
+expect(np.all(np.diff(neck) > 0), f"neck grows: {np.round(neck, 4)}")
+
+ch = os.path.join(scratch, "chain")
+run(exe, ["-scene", "chain", "-n_particles", "4", "-radius", "6", "-ts_max_steps", "100"] + small,
+    ch)
+fc, _ = Run(ch).fields(-1)
+mean, per = ms.coordination(fc, dx)
+expect(len(per) == 4 and abs(mean - 1.5) < 1e-12, f"chain of 4: N_c 1,2,2,1, mean {mean}")
+expect(len(ms.necks(fc, dx)) == 3, "chain of 4: 3 necks")
+rho_c = ms.density(fc, dx)
+expect(0.5 < rho_c < 1.0, f"chain density {rho_c:.4f} in (0.5, 1)")
+
+one = os.path.join(scratch, "single")
+run(exe, ["-scene", "single", "-radius", "8", "-ts_max_steps", "100"] + small, one)
+
+
+# --- figures.py ---
+def figures(run_dir, out):
+    p = subprocess.run([sys.executable, FIGURES, run_dir, out], capture_output=True, text=True)
+    return p, {os.path.basename(x)[:-4] for x in glob.glob(os.path.join(out, "*.png"))}
+
+
+def png_ok(path):
+    import matplotlib.image as mpimg
+    img = mpimg.imread(path)
+    return img.shape[0] > 100 and img.shape[1] > 100 and float(img[..., :3].std()) > 0.01
+
+
+has_grains = os.path.exists(os.path.join(tp, "grains.csv"))
+p, made = figures(tp, os.path.join(scratch, "fig_tp"))
+print(p.stdout, p.stderr)
+want = {"grains", "mu", "energy", "neck", "strain", "density"} | (
+    {"velocity_profile"} if has_grains else set())
+expect(p.returncode == 0 and made == want, f"two particles: figures {sorted(made)}")
+expect("skipped coordination:" in p.stdout and "grain" in p.stdout,
+       "two particles: coordination skipped with its reason")
+expect(all(png_ok(os.path.join(scratch, "fig_tp", f"{m}.png")) for m in made),
+       "every PNG loads and is not blank")
+expect(not [x for x in os.listdir(os.path.join(scratch, "fig_tp")) if "tmp" in x],
+       "no temporary files left")
+
+p, made = figures(ch, os.path.join(scratch, "fig_chain"))
+expect(p.returncode == 0 and "coordination" in made, "chain of 4: coordination figure made")
+
+p, made = figures(one, os.path.join(scratch, "fig_single"))
+expect(p.returncode == 0 and not made & {"neck", "strain", "coordination"}
+       and "skipped neck: fewer than two grains" in p.stdout, "single grain: contact figures skipped")
+
+# A run with moving grains: the velocity profile is drawn from its grains.csv.
+moving = os.path.join(scratch, "tp_moving")
+shutil.copytree(tp, moving)
+shutil.copy(gpath, os.path.join(moving, "grains.csv"))
+p, made = figures(moving, os.path.join(scratch, "fig_moving"))
+expect(p.returncode == 0 and "velocity_profile" in made, "grains.csv present: velocity profile drawn")
+
+for bad, needle in ((os.path.join(scratch, "nope"), "does not exist"),
+                    (scratch, "no fields.xmf")):
+    p, _ = figures(bad, os.path.join(scratch, "fig_bad"))
+    line = p.stderr.strip()
+    expect(p.returncode == 1 and needle in line and "\n" not in line, f"bad run dir: {line!r}")
+finish()
