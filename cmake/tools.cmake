@@ -1,5 +1,5 @@
 # User tooling: the options reference generator and the tests of the python tools
-# (sweeps, figures). Included from the top-level CMakeLists.txt.
+# (sweeps, figures, ParaView). Included from the top-level CMakeLists.txt.
 
 # docs/options.md from the one options table; no PETSc initialisation needed.
 add_executable(pfsinter-options-doc ${CMAKE_SOURCE_DIR}/tools/pfsinter_options_doc.cpp)
@@ -23,10 +23,12 @@ add_test(NAME options_doc_check
                  ${CMAKE_CURRENT_BINARY_DIR}/tools_options_doc)
 
 # Python tools against real (small) runs of the program.
-foreach(t IN ITEMS sweep python_figures)
+foreach(t IN ITEMS sweep python_figures paraview_render)
   add_test(NAME ${t}
            COMMAND ${PFS_TOOLS_PY} ${PFS_TOOLS_TEST_DIR}/test_${t}.py
                    $<TARGET_FILE:pfsinter> ${CMAKE_CURRENT_BINARY_DIR}/tools_${t})
   set_tests_properties(${t} PROPERTIES ENVIRONMENT "${PFS_TOOLS_ENV}" TIMEOUT 120)
 endforeach()
 set_tests_properties(options_doc_check PROPERTIES ENVIRONMENT "${PFS_TOOLS_ENV}")
+# No pvpython: the test says so and exits 77, which ctest reports as skipped.
+set_tests_properties(paraview_render PROPERTIES SKIP_RETURN_CODE 77)
