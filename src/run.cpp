@@ -113,9 +113,7 @@ int run_pfsinter(int argc, char** argv) {
     if (rank == 0) std::fprintf(stderr, "pfsinter: error: %s\n", e.what());
     code = 1;
   }
-  // Leftover options were reported already (or allowed); keep PETSc from warning again.
-  PetscOptionsClear(nullptr);
-  PetscFinalize();
+  PetscFinalize();  // -log_view and friends report here
   return code;
 }
 
