@@ -1,1 +1,413 @@
-int main() { return 0; }
+// pfsinter-bench: measurements for docs/performance.md (issue 6). Every ratio it prints is
+// between numbers measured in the same run (and on the same ranks).
+//
+//   pfsinter-bench scenes FILE...        K, grid and memory estimate of packings at -radius 8
+//   pfsinter-bench stream                STREAM triad bandwidth (all ranks at once, summed)
+//   pfsinter-bench rhs PACKINGS_DIR      RHS throughput: 2D K=2, 3D K=4/8/12/natural, and
+//                                        K=12 vs K=2 with two active phases; ratio to STREAM
+//   pfsinter-bench rhs1 FILE [MIN_S]      RHS time of one packing at its own K (profiling)
+//   pfsinter-bench proposal DIR [MIN_S]   current RHS vs bench/rhs_proposal.hpp: time, difference
+//   pfsinter-bench contacts FILE         contact update (integrals + LSQR) and linear fit
+//                                        against one RHS evaluation, 212-grain packing
+#include <petscdmda.h>
+#include <petsctime.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "pfsinter/contact_solver.hpp"
+#include "pfsinter/contacts.hpp"
+#include "pfsinter/gb_integrals.hpp"
+#include "pfsinter/grain_table.hpp"
+#include "pfsinter/rhs.hpp"
+#include "pfsinter/scene.hpp"
+#include "pfsinter/scene_packing.hpp"
+#include "rhs_proposal.hpp"
+
+namespace pfs {
+namespace {
+
+MPI_Comm comm = MPI_COMM_WORLD;
+int nranks = 1, myrank = 0;
+
+double now() {
+  MPI_Barrier(comm);
+  return MPI_Wtime();
+}
+
+// STREAM triad a = b + s c on 3 arrays of n doubles per rank, all ranks at once; best of
+// `reps`; 24 bytes per element (STREAM's count). Returns the summed bandwidth [B/s].
+double stream_triad(size_t n, int reps) {
+  std::vector<double> a(n, 0.0), b(n, 1.0), c(n, 2.0);
+  double best = 1e300;
+  for (int r = 0; r < reps; ++r) {
+    const double t0 = now();
+    const double s = 3.0 + r;
+    double* pa = a.data();
+    const double *pb = b.data(), *pc = c.data();
+    for (size_t i = 0; i < n; ++i) pa[i] = pb[i] + s * pc[i];
+    const double t = now() - t0;
+    best = std::min(best, t);
+  }
+  volatile double sink = a[n / 2];
+  (void)sink;
+  return 24.0 * static_cast<double>(n) * nranks / best;
+}
+
+Params packing_params(const std::string& file, double radius) {
+  Params p;
+  p.run.scene = "packing";
+  p.run.packing = file;
+  p.run.dim = 3;
+  p.run.radius = radius;
+  return p;
+}
+
+// K colours exactly: each grain (index order) takes the slot whose nearest slot-mate is
+// farthest (no slot-mate within the gap = infinitely far; ties: lowest slot). For K at or
+// above the colouring's K this is a proper colouring; below it some slot-mates sit closer
+// than the gap (still a valid simplex state: the construction splits between two grains).
+int recolour(std::vector<GrainSpec>* gr, int K, double gap) {
+  const auto adj = proximity_graph(*gr, 3 * gap);
+  std::vector<int> slot(gr->size(), -1);
+  for (size_t i = 0; i < gr->size(); ++i) {
+    std::vector<double> nearest(K, 1e300);
+    for (const int j : adj[i]) {
+      if (slot[j] < 0) continue;
+      double d2 = 0;
+      for (int d = 0; d < 3; ++d) d2 += std::pow((*gr)[i].centre[d] - (*gr)[j].centre[d], 2);
+      const double s = std::sqrt(d2) - (*gr)[i].radius - (*gr)[j].radius;
+      nearest[slot[j]] = std::min(nearest[slot[j]], s >= gap ? 1e300 : s);
+    }
+    slot[i] = static_cast<int>(std::max_element(nearest.begin(), nearest.end()) - nearest.begin());
+    (*gr)[i].slot = slot[i];
+  }
+  return K;
+}
+
+struct State {
+  Grid g;
+  Vec U = nullptr, Uloc = nullptr, F = nullptr;
+  ~State() {
+    VecDestroy(&U);
+    VecDestroy(&Uloc);
+    VecDestroy(&F);
+    grid_destroy(&g);
+  }
+};
+
+PetscErrorCode make_state(const Scene& s, const ModelParams& m, State* st) {
+  PetscFunctionBeginUser;
+  PetscCall(grid_create(comm, s.dim, s.n, s.K, m.dx, 1, &st->g));
+  PetscCall(DMCreateGlobalVector(st->g.da, &st->U));
+  PetscCall(DMCreateLocalVector(st->g.da, &st->Uloc));
+  PetscCall(VecDuplicate(st->U, &st->F));
+  PetscCall(scene_initialise(s, st->g, m, st->U));
+  PetscCall(DMGlobalToLocal(st->g.da, st->U, INSERT_VALUES, st->Uloc));
+  PetscFunctionReturn(0);
+}
+
+// Mean number of locally active phases per cell and the share of cells with ≥ 2 of them.
+void active_stats(const State& st, const ModelParams& m, double* mean_active, double* interface_share) {
+  Box b;
+  grid_box(st.g, &b);
+  const PetscScalar* u;
+  VecGetArrayRead(st.Uloc, &u);
+  CellCache cc;
+  fill_cell_cache(st.g, b, m, u, &cc);
+  VecRestoreArrayRead(st.Uloc, &u);
+  const Stencil sten(st.g, b);
+  std::vector<int> list(cc.n);
+  double loc[3] = {0, 0, 0}, glob[3];
+  for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
+    for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
+      for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
+        const int na = active_phases(cc, b.gindex(i, j, k), sten.faces(i, j, k), list.data());
+        loc[0] += na;
+        loc[1] += na >= 2;
+        loc[2] += 1;
+      }
+  MPI_Allreduce(loc, glob, 3, MPI_DOUBLE, MPI_SUM, comm);
+  *mean_active = glob[0] / glob[2];
+  *interface_share = glob[1] / glob[2];
+}
+
+// Seconds per rhs_evaluate (ghost update excluded), repeated to at least `min_s`.
+double time_rhs(State* st, const ModelParams& m, double min_s) {
+  RhsWork w;
+  rhs_evaluate(st->g, m, st->Uloc, st->F, &w);  // warm-up: sizes the cache
+  int reps = 0;
+  const double t0 = now();
+  double t = 0;
+  do {
+    rhs_evaluate(st->g, m, st->Uloc, st->F, &w);
+    ++reps;
+    t = now() - t0;
+  } while (t < min_s || reps < 2);
+  return t / reps;
+}
+
+double cells_of(const Scene& s) { return static_cast<double>(s.n[0]) * s.n[1] * s.n[2]; }
+
+void report_rhs(const char* name, const Scene& s, const ModelParams& m, double stream_bw, double min_s,
+                double* per_cell_out = nullptr) {
+  State st;
+  if (make_state(s, m, &st)) return;
+  double na, iface;
+  active_stats(st, m, &na, &iface);
+  const double t = time_rhs(&st, m, min_s), cells = cells_of(s), dof = s.K + 1;
+  const double ups = cells / t, bw = ups * 2 * 8 * dof;
+  PetscPrintf(comm,
+              "rhs %-28s ranks=%d K=%2d cells=%.3g active/cell=%.2f interface=%.1f%% "
+              "s/eval=%.4g cell_updates/s=%.3g ns/cell/rank=%.1f eff_GB/s=%.3f eff/stream=%.3f\n",
+              name, nranks, s.K, cells, na, 100 * iface, t, ups, 1e9 * t * nranks / cells, bw / 1e9,
+              stream_bw > 1 ? bw / stream_bw : 0.0);
+  if (per_cell_out) *per_cell_out = t / cells;
+}
+
+int cmd_scenes(int argc, char** argv) {
+  PetscPrintf(comm, "| grains | K | max degree + 1 | grid | cells | est. MiB (6 vecs + local + cache) |\n");
+  for (int i = 0; i < argc; ++i) {
+    Scene s;
+    const Params p = packing_params(argv[i], 8);
+    build_packing_scene(p, &s);
+    const auto adj = proximity_graph(s.grains, packing_slot_gap(p.model));
+    size_t maxdeg = 0;
+    for (const auto& a : adj) maxdeg = std::max(maxdeg, a.size());
+    const double cells = cells_of(s), dof = s.K + 1;
+    // TS euler: U, F, the TS's own work vectors (≈4 state-sized), a ghosted local vector
+    // (≈1.1 state), a per-cell cache of (K+1)+2 doubles on the ghosted box.
+    const double bytes = cells * 8 * (6 * dof + 1.1 * dof + 1.1 * (dof + 2));
+    PetscPrintf(comm, "| %zu | %d | %zu | %lld x %lld x %lld | %.3g | %.0f |\n", s.grains.size(), s.K,
+                maxdeg + 1, (long long)s.n[0], (long long)s.n[1], (long long)s.n[2], cells, bytes / 1048576.0);
+  }
+  return 0;
+}
+
+int cmd_rhs(const std::string& dir, double min_s) {
+  const double bw = stream_triad(static_cast<size_t>(4e7) / nranks, 8);
+  PetscPrintf(comm, "stream triad ranks=%d GB/s=%.3f\n", nranks, bw / 1e9);
+  // 2D, K = 2: two particles of radius 200 voxels in a 900 x 600 domain.
+  {
+    Params p;
+    p.run.scene = "two_particle";
+    p.run.dim = 2;
+    p.run.radius = 200;
+    p.run.nx = 1200;
+    p.run.ny = 900;
+    const Scene s = build_scene(p);
+    report_rhs("2D two_particle R=200", s, p.model, bw, min_s);
+  }
+  // 3D: the 212-grain packing at radius 8, recoloured into exactly K slots, and its own K.
+  const std::string f212 = dir + "/212particles.cloud";
+  const Params p = packing_params(f212, 8);
+  Scene base;
+  build_packing_scene(p, &base);
+  for (const int K : {4, 8, 12}) {
+    Scene s = base;
+    s.K = recolour(&s.grains, K, packing_slot_gap(p.model));
+    char name[64];
+    std::snprintf(name, sizeof name, "3D packing212 recoloured");
+    report_rhs(name, s, p.model, bw, min_s);
+  }
+  report_rhs("3D packing212 coloured", base, p.model, bw, min_s);
+  // Two active phases, K = 2 against K = 12: the same two spheres, slots 2..11 empty.
+  {
+    Params q;
+    q.run.scene = "two_particle";
+    q.run.dim = 3;
+    q.run.radius = 24;
+    Scene s2 = build_scene(q);
+    Scene s12 = s2;
+    s12.K = 12;
+    double c2 = 0, c12 = 0;
+    report_rhs("3D two spheres R=24 (2 grains)", s2, q.model, bw, min_s, &c2);
+    report_rhs("3D two spheres R=24 (2 grains)", s12, q.model, bw, min_s, &c12);
+    PetscPrintf(comm, "two active phases: cost per cell K=12 / K=2 = %.2f (dof ratio %.2f)\n", c12 / c2,
+                13.0 / 3.0);
+  }
+  return 0;
+}
+
+// The current rhs_evaluate against the proposal of rhs_proposal.hpp on the same state: time
+// per evaluation (alternating, best of 3 rounds each) and the largest difference of dU/dt.
+PetscErrorCode cmd_proposal(const Scene& s, const ModelParams& m, const char* name, double min_s) {
+  PetscFunctionBeginUser;
+  State st;
+  PetscCall(make_state(s, m, &st));
+  Vec F2;
+  PetscCall(VecDuplicate(st.F, &F2));
+  RhsWork w;
+  proposal::Cache pc;
+  double t_old = 1e300, t_new = 1e300;
+  for (int round = 0; round < 3; ++round) {
+    t_old = std::min(t_old, time_rhs(&st, m, min_s / 3));
+    PetscCall(proposal::rhs_evaluate(st.g, m, st.Uloc, F2, &pc));  // warm-up
+    int reps = 0;
+    const double t0 = now();
+    double t = 0;
+    do {
+      PetscCall(proposal::rhs_evaluate(st.g, m, st.Uloc, F2, &pc));
+      ++reps;
+      t = now() - t0;
+    } while (t < min_s / 3 || reps < 2);
+    t_new = std::min(t_new, t / reps);
+  }
+  PetscCall(pfs::rhs_evaluate(st.g, m, st.Uloc, st.F, &w));
+  PetscReal fmax, dmax;
+  PetscCall(VecNorm(st.F, NORM_INFINITY, &fmax));
+  PetscCall(VecAXPY(F2, -1.0, st.F));
+  PetscCall(VecNorm(F2, NORM_INFINITY, &dmax));
+  const double cells = cells_of(s);
+  PetscPrintf(comm,
+              "proposal %-24s ranks=%d K=%2d cells=%.3g current ns/cell/rank=%.1f proposed ns/cell/rank=%.1f "
+              "speed-up=%.2f max|dF|/max|F|=%.2e\n",
+              name, nranks, s.K, cells, 1e9 * t_old * nranks / cells, 1e9 * t_new * nranks / cells,
+              t_old / t_new, dmax / fmax);
+  PetscCall(VecDestroy(&F2));
+  PetscFunctionReturn(0);
+}
+
+int cmd_stream() {
+  for (const size_t n : {static_cast<size_t>(2e6), static_cast<size_t>(4e7)}) {
+    const double bw = stream_triad(n / nranks, 10);
+    PetscPrintf(comm, "stream triad ranks=%d doubles/array=%.3g GB/s=%.3f\n", nranks, double(n), bw / 1e9);
+  }
+  return 0;
+}
+
+PetscErrorCode cmd_contacts(const std::string& file, double min_s) {
+  PetscFunctionBeginUser;
+  const Params p = packing_params(file, 8);
+  Scene s;
+  build_packing_scene(p, &s);
+  State st;
+  PetscCall(make_state(s, p.model, &st));
+  const double t_rhs = time_rhs(&st, p.model, min_s);
+  GrainTable t;
+  t.dim = 3;
+  for (size_t a = 0; a < s.grains.size(); ++a) {
+    Grain gr;
+    gr.id = static_cast<PetscInt>(a);
+    gr.slot = s.grains[a].slot;
+    gr.x = {s.grains[a].centre[0], s.grains[a].centre[1], s.grains[a].centre[2]};
+    t.grains.push_back(gr);
+  }
+  // A jump density that varies in space, so that Δu is inconsistent and LSQR iterates as in
+  // a run: s(x) = 1e-3 (1 + 0.5 sin(x/L) cos(y/L)).
+  DM dm1;
+  Vec jump;
+  PetscCall(gb_jump_dm(st.g, &dm1));
+  PetscCall(DMCreateGlobalVector(dm1, &jump));
+  {
+    Box b;
+    PetscCall(grid_box(st.g, &b));
+    PetscScalar* j;
+    PetscCall(VecGetArray(jump, &j));
+    for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
+      for (PetscInt jj = b.xs[1]; jj < b.xs[1] + b.xm[1]; ++jj)
+        for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i)
+          j[b.oindex(i, jj, k)] = 1e-3 * (1 + 0.5 * std::sin(st.g.x(0, i) / 3.0) * std::cos(st.g.x(1, jj) / 3.0));
+    PetscCall(VecRestoreArray(jump, &j));
+  }
+  const int reps = 3;
+  double t_table = 0, t_integrals = 0, t_setup = 0, t_lsqr = 0, t_linear = 0;
+  size_t ncontacts = 0;
+  PetscInt its = 0;
+  for (int r = 0; r < reps; ++r) {
+    double t0 = now();
+    PetscCall(grain_table_update(st.g, st.U, &t));
+    double t1 = now();
+    std::vector<Contact> all;
+    PetscCall(gb_contacts(st.g, st.U, jump, t, {p.model.eps, 0.14}, &all));
+    double t2 = now();
+    label_components(all, &t);
+    const Ownership own = ownership_metis(t.size(), all, nranks);
+    const ContactSet rows = distribute(comm, 3, all, own);
+    ContactSolver solver(comm);
+    PetscCall(solver.build(t, rows, own));
+    double t3 = now();
+    Displacements u;
+    PetscCall(solver.solve(t, rows, DisplacementMethod::Lsqr, &u));
+    double t4 = now();
+    Displacements ul;
+    PetscCall(solver.solve(t, rows, DisplacementMethod::Linear, &ul));
+    double t5 = now();
+    t_table += t1 - t0, t_integrals += t2 - t1, t_setup += t3 - t2, t_lsqr += t4 - t3, t_linear += t5 - t4;
+    ncontacts = all.size();
+    its = u.lsqr_iterations[0] + u.lsqr_iterations[1] + u.lsqr_iterations[2];
+  }
+  t_table /= reps, t_integrals /= reps, t_setup /= reps, t_lsqr /= reps, t_linear /= reps;
+  const double update = t_table + t_integrals + t_setup + t_lsqr;
+  PetscPrintf(comm,
+              "contacts ranks=%d grains=%zu K=%d cells=%.3g contacts=%zu lsqr_its(3 dims)=%lld\n"
+              "  rhs s/eval=%.4g | grain table %.4g s (%.3f of rhs) | gb integrals %.4g s (%.3f) | "
+              "components+metis+C %.4g s (%.3f) | lsqr %.4g s (%.4f) | linear fit %.4g s (%.5f)\n"
+              "  contact update (table+integrals+setup+lsqr) = %.4g s = %.3f of one rhs; "
+              "linear fit instead of lsqr = %.4g s = %.3f of one rhs\n",
+              nranks, s.grains.size(), s.K, cells_of(s), ncontacts, (long long)its, t_rhs, t_table,
+              t_table / t_rhs, t_integrals, t_integrals / t_rhs, t_setup, t_setup / t_rhs, t_lsqr,
+              t_lsqr / t_rhs, t_linear, t_linear / t_rhs, update, update / t_rhs,
+              update - t_lsqr + t_linear, (update - t_lsqr + t_linear) / t_rhs);
+  PetscCall(VecDestroy(&jump));
+  PetscCall(DMDestroy(&dm1));
+  PetscFunctionReturn(0);
+}
+
+}  // namespace
+}  // namespace pfs
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: pfsinter-bench scenes FILE... | stream | rhs DIR [MIN_S] | contacts FILE\n");
+    return 1;
+  }
+  const std::string cmd = argv[1];
+  int pargc = 1;  // PETSc sees no arguments: the benchmark has none of its options
+  if (PetscInitialize(&pargc, &argv, nullptr, nullptr)) return 2;
+  MPI_Comm_size(pfs::comm, &pfs::nranks);
+  MPI_Comm_rank(pfs::comm, &pfs::myrank);
+  int rc = 0;
+  try {
+    if (cmd == "scenes") rc = pfs::cmd_scenes(argc - 2, argv + 2);
+    else if (cmd == "stream") rc = pfs::cmd_stream();
+    else if (cmd == "rhs" && argc >= 3) rc = pfs::cmd_rhs(argv[2], argc >= 4 ? std::atof(argv[3]) : 1.0);
+    else if (cmd == "rhs1" && argc >= 3) {  // one packing at its own K (for profiling)
+      const pfs::Params p = pfs::packing_params(argv[2], 8);
+      pfs::Scene s;
+      pfs::build_packing_scene(p, &s);
+      pfs::report_rhs("3D packing coloured", s, p.model, 1.0, argc >= 4 ? std::atof(argv[3]) : 1.0);
+    } else if (cmd == "proposal" && argc >= 3) {
+      const std::string dir = argv[2];
+      const double min_s = argc >= 4 ? std::atof(argv[3]) : 1.5;
+      pfs::Params q;
+      q.run.scene = "two_particle";
+      q.run.dim = 3;
+      q.run.radius = 24;
+      const pfs::Scene s2 = pfs::build_scene(q);
+      pfs::Scene s12 = s2;
+      s12.K = 12;
+      rc = pfs::cmd_proposal(s2, q.model, "3D two spheres K=2", min_s) ? 2 : 0;
+      if (!rc) rc = pfs::cmd_proposal(s12, q.model, "3D two spheres K=12", min_s) ? 2 : 0;
+      for (const char* f : {"51particles.cloud", "212particles.cloud"}) {
+        const pfs::Params p = pfs::packing_params(dir + "/" + f, 8);
+        pfs::Scene s;
+        pfs::build_packing_scene(p, &s);
+        if (!rc) rc = pfs::cmd_proposal(s, p.model, f, min_s) ? 2 : 0;
+      }
+    } else if (cmd == "contacts" && argc >= 3) rc = pfs::cmd_contacts(argv[2], 1.0) ? 2 : 0;
+    else {
+      std::fprintf(stderr, "pfsinter-bench: unknown command %s\n", cmd.c_str());
+      rc = 1;
+    }
+  } catch (const pfs::InputError& e) {
+    std::fprintf(stderr, "pfsinter-bench: error: %s\n", e.what());
+    rc = 1;
+  }
+  PetscFinalize();
+  return rc;
+}
