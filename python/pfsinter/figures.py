@@ -49,6 +49,13 @@ def _plane(a):
     return a[a.shape[0] // 2] if a.ndim == 3 else a
 
 
+def _outline(ax, f, colour):
+    """The free surface (φ_V = 0.5), where there is one."""
+    pv = _plane(f["phi_vapour"])
+    if pv.min() < 0.5 < pv.max():
+        ax.contour(pv, levels=[0.5], colors=colour, linewidths=0.7)
+
+
 def fig_grains(d):
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.5))
     for ax, i in zip(axes, (0, -1)):
@@ -58,7 +65,7 @@ def fig_grains(d):
         _, idx = ndimage.distance_transform_edt(labels == 0, return_indices=True)
         labels = np.where(f["phi_vapour"] <= 0.5, labels[tuple(idx)], 0)
         ax.imshow(_plane(labels), origin="lower", cmap="tab20", interpolation="nearest")
-        ax.contour(_plane(f["phi_vapour"]), levels=[0.5], colors="k", linewidths=0.8)
+        _outline(ax, f, "k")
         ax.set_title(f"grains at t = {t:.4g}" + (" (mid-plane z)" if labels.ndim == 3 else ""))
         ax.set_xticks([])
         ax.set_yticks([])
@@ -69,7 +76,7 @@ def fig_mu(d):
     f, t = d.fields(-1)
     fig, ax = plt.subplots(figsize=(6, 4.5))
     im = ax.imshow(_plane(f["mu"]), origin="lower", cmap="magma")
-    ax.contour(_plane(f["phi_vapour"]), levels=[0.5], colors="w", linewidths=0.6)
+    _outline(ax, f, "w")
     fig.colorbar(im, ax=ax, label="μ")
     ax.set_title(f"chemical potential at t = {t:.4g}")
     return fig
@@ -97,8 +104,11 @@ def _need_contacts(d):
 def fig_neck(d):
     _need_contacts(d)
     fr = d.frames()
+    necks = [ms.neck_size(f, d.dx) for f, _ in fr]
+    if not np.isfinite(necks).any():
+        raise Skip("no contact with a neck (grains inside one another)")
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    ax.plot([t for _, t in fr], [ms.neck_size(f, d.dx) for f, _ in fr], "o-", ms=3,
+    ax.plot([t for _, t in fr], necks, "o-", ms=3,
             label="fields: 0.5 contour at the GB (mean over contacts)")
     s = d.run.series
     if s is not None and "neck" in s and np.isfinite(s["neck"]).any():
@@ -111,6 +121,8 @@ def fig_neck(d):
 
 def fig_strain(d):
     _need_contacts(d)
+    if ms.end_distance(d.fields(0)[0], d.dx) < d.dx:
+        raise Skip("the end grains' barycentres coincide (a grain inside another): no length")
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     t, e = ms.strain_frames(d.run, d.dx, d.frame_ids)
     ax.plot(t, 100 * e, "o-", ms=3, label="fields: barycentres of the end grains")
@@ -131,7 +143,7 @@ def _need_free_solid(d):
     hs = ms.solid_weight(f)
     edge = max(float(np.take(hs, i, axis=a).max()) for a in range(hs.ndim) for i in (0, -1))
     if edge >= 0.5:
-        raise Skip("the solid reaches the domain boundary: no bounding box to measure density in")
+        raise Skip("the solid reaches the domain boundary: no bounding box")
 
 
 def fig_density(d):
@@ -168,6 +180,9 @@ def fig_velocity_profile(d):
     n = max(int((d.grains["time"] == t).sum()) for t in ts) if ts.size else 0
     if n < 2:
         raise Skip(f"grains.csv holds {n} grain(s): a profile needs two or more")
+    _, first = gr.at_time(d.grains, ts[0])
+    if first["x"][-1] - first["x"][0] < d.dx:
+        raise Skip("the grains share one x position (a grain inside another): no X_r")
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     for t in ts[np.unique(np.linspace(0, ts.size - 1, min(4, ts.size)).round().astype(int))]:
         tt, xr, v = gr.velocity_profile(d.grains, t)

@@ -253,7 +253,9 @@ def _section_size(solid, centre, normal, dx, half_width):
 def necks(fields, dx):
     """{(a, b): neck radius} of every contact: the solid's section through the grain
     boundary's centre (barycentre of φ_aφ_b restricted to the two grains), normal to the
-    line of the barycentres; 2D: half its length, 3D: radius of the circle of its area."""
+    line of the barycentres; 2D: half its length, 3D: radius of the circle of its area.
+    Pairs whose barycentres lie within a cell of each other (one grain inside the other)
+    have no neck and are left out."""
     labels, slot_of = label_map(fields)
     bary = grain_barycentres(fields, dx)
     solid = 1.0 - fields["phi_vapour"]
@@ -262,6 +264,8 @@ def necks(fields, dx):
     out = {}
     for a, b in sorted(contact_pairs(labels)):
         ab = bary[b] - bary[a]
+        if np.linalg.norm(ab) < dx:  # concentric (a grain inside another): no neck
+            continue
         if slot_of is not None:
             near = ndimage.binary_dilation(np.isin(labels, [a, b]), iterations=3)
             w = fields[names[slot_of[a]]] * fields[names[slot_of[b]]] * near

@@ -169,6 +169,15 @@ p, made = figures(one, os.path.join(scratch, "fig_single"))
 expect(p.returncode == 0 and not made & {"neck", "strain", "coordination"}
        and "skipped neck: fewer than two grains" in p.stdout, "single grain: contact figures skipped")
 
+emb = os.path.join(scratch, "embedded")
+run(exe, ["-scene", "embedded", "-ts_max_steps", "20", "-monitor_interval", "10",
+          "-output_interval", "10"], emb)
+p, made = figures(emb, os.path.join(scratch, "fig_embedded"))
+expect(p.returncode == 0 and made == {"grains", "mu", "energy"} and "Warning" not in p.stderr
+       and "skipped density: the solid reaches the domain boundary" in p.stdout
+       and "skipped strain: the end grains' barycentres coincide" in p.stdout,
+       f"grain inside a grain: only grains, mu, energy; the rest skipped with reasons {p.stderr}")
+
 # A run with moving grains: the velocity profile is drawn from its grains.csv.
 moving = os.path.join(scratch, "tp_moving")
 shutil.copytree(tp, moving)
