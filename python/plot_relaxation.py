@@ -1,0 +1,42 @@
+#!/usr/bin/env python3
+"""Strain at the end time against t_r (runs OUT/tr_<t_r>, reference OUT/do).
+
+usage: /usr/bin/python3 python/plot_relaxation.py OUT [PNG]"""
+import glob
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from pfsinter import read_series  # noqa: E402
+
+out = sys.argv[1]
+png = sys.argv[2] if len(sys.argv) > 2 else os.path.join(out, "relaxation_time.png")
+pts = []
+for d in glob.glob(os.path.join(out, "tr_*")):
+    s = read_series(os.path.join(d, "timeseries.csv"))
+    pts.append((float(os.path.basename(d)[3:]), s["strain"][-1], s["dt"][1:].mean()))
+pts.sort()
+tr, e, dt = (np.array(v) for v in zip(*pts))
+do = read_series(os.path.join(out, "do", "timeseries.csv"))["strain"][-1]
+print("| t_r | strain at t = 0.02 |\n|---|---|")
+for a, b in zip(tr, e):
+    print(f"| {a:.0e} | {b:+.5f} |")
+print(f"| DO | {do:+.5f} |  (mean dt {dt.mean():.2e})")
+fig, ax = plt.subplots(figsize=(6, 4))
+ax.semilogx(tr, -e, "x-", label="MDi")
+ax.axhline(-do, color="k", ls="--", label="DO")
+ax.axvline(dt.mean(), color="r", ls=":", label="mean time step")
+ax.set_xlabel("GB relaxation time t_r")
+ax.set_ylabel("shrinkage −e at t = 0.02")
+ax.legend()
+fig.tight_layout()
+tmp = png + ".tmp.png"
+fig.savefig(tmp, dpi=90)
+os.replace(tmp, png)
+print(f"plot: {png}")
