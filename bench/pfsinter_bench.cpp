@@ -285,6 +285,11 @@ PetscErrorCode cmd_contacts(const std::string& file, double min_s) {
   const Params p = packing_params(file, 8);
   Scene s;
   build_packing_scene(p, &s);
+  // The DEM packing barely touches (lenses 0.01 % of the volume): at t = 0 no cell has
+  // φ_aφ_b ≥ g_T, so there are no contacts yet. Give every contact a GB as the two-particle
+  // scene does (centre distance ≤ r_a + r_b − π²ε/12): radii + π²ε/24.
+  for (auto& g : s.grains) g.radius += M_PI * M_PI * p.model.eps / 24;
+  s.K = colour_packing(&s.grains, packing_slot_gap(p.model));
   State st;
   PetscCall(make_state(s, p.model, &st));
   const double t_rhs = time_rhs(&st, p.model, min_s);
