@@ -49,8 +49,12 @@ def main():
     if np.isfinite(s["neck"]).any():
         ax[1, 0].plot(t, s["neck"], "o-", ms=3)
         ax[1, 0].set_ylabel("neck radius")
-        ax[1, 1].plot(t, s["centre_distance"] / s["centre_distance"][0] - 1, "o-", ms=3)
-        ax[1, 1].set_ylabel("centre-distance strain")
+    if "strain" in s and np.isfinite(s["strain"]).any():
+        ax[1, 1].plot(t, s["strain"], "o-", ms=3, label="barycentres")
+        if "rigid_strain" in s:
+            ax[1, 1].plot(t, s["rigid_strain"], "s-", ms=3, label="rigid part (sum of v dt)")
+        ax[1, 1].set_ylabel("strain of first-last grain distance")
+        ax[1, 1].legend(fontsize=8)
     ax[1, 2].plot(t, s["free_energy"], "o-", ms=3, label="free energy")
     ax[1, 2].set_ylabel("free energy")
     axd = ax[1, 2].twinx()

@@ -178,8 +178,13 @@ void check_unused_options() {
   std::string first;
   for (PetscInt i = 0; i < n && first.empty(); ++i) {
     std::string nm = names[i];
-    // Options PETSc itself reads only at finalize or that are harmless to leave.
-    if (nm == "options_left" || nm == "log_view" || nm == "malloc_debug" || nm == "malloc_dump" ||
+    // Options PETSc itself reads only at finalize or after a solve (viewers, converged
+    // reasons), or that are harmless to leave.
+    auto ends_with = [&](const std::string& suf) {
+      return nm.size() >= suf.size() && nm.compare(nm.size() - suf.size(), suf.size(), suf) == 0;
+    };
+    if (ends_with("_view") || ends_with("converged_reason") || ends_with("_view_pre") ||
+        nm == "options_left" || nm == "log_view" || nm == "malloc_debug" || nm == "malloc_dump" ||
         nm.rfind("log_", 0) == 0 || nm == "memory_view" || nm == "help" ||
         nm == "allow_unused_options" || nm.rfind("objects_", 0) == 0)
       continue;

@@ -75,10 +75,14 @@ double GrainSpec::inside_distance(const double* x, int dim) const {
     for (int d = 0; d < dim; ++d) d2 += (x[d] - centre[d]) * (x[d] - centre[d]);
     return radius - std::sqrt(d2);
   }
-  // Box: minus the usual signed distance (outside: Euclidean distance to the box).
+  // Box: minus the usual signed distance (outside: Euclidean distance to the box). A face
+  // shared with the next block is open, so the union of the blocks has no seam there.
   double out2 = 0, in = -1e300;
   for (int d = 0; d < dim; ++d) {
-    const double q = std::fabs(x[d] - centre[d]) - half[d];
+    double lo = x[d] - (centre[d] - half[d]), hi = (centre[d] + half[d]) - x[d];
+    if (d == 0 && open_lo) lo += half[0];  // reach into the neighbour, which covers the rest
+    if (d == 0 && open_hi) hi += half[0];
+    const double q = -std::min(lo, hi);
     if (q > 0) out2 += q * q;
     in = std::max(in, q);
   }
@@ -140,6 +144,8 @@ Scene build_scene(const Params& p) {
       gr.radius = 0.5 * len;
       gr.half[0] = 0.5 * len;
       gr.half[1] = gr.half[2] = R;
+      gr.open_lo = i > 0;
+      gr.open_hi = i + 1 < count;
       s.grains.push_back(gr);
     }
     for (int i = 0; i + 1 < count; ++i) {

@@ -15,6 +15,7 @@ struct GrainSpec {
   double centre[3] = {0, 0, 0};  // length units
   double radius = 0;             // length units (a block: its half length along x)
   double half[3] = {0, 0, 0};    // block half extents; all zero = a disc / sphere
+  bool open_lo = false, open_hi = false;  // block faces (−x, +x) shared with a neighbour
   int slot = 0;
   bool is_block() const { return half[0] > 0; }
   // Signed distance into the grain's shape (positive inside).
