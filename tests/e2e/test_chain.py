@@ -26,6 +26,14 @@ def last_velocity_profile(out):
     return 1 - np.sum((v - fit) ** 2) / np.sum((v - v.mean()) ** 2)
 
 
+# The block chain's touching blocks form GBs from t = 0 (each block meets its neighbours).
+out = f"{scratch}/blocks"
+common.run(exe, ["-options_file", os.path.join(os.path.dirname(__file__), "..", "..", "options", "validation",
+                                              "block_chain_4_mdi.opts"),
+                 "-ts_max_steps", 1, "-output_interval", 1, "-monitor_interval", 100000], out)
+contacts = [int(common.read_grains(out, g)[0]["contacts"]) for g in range(4)]
+expect(contacts == [1, 2, 2, 1], f"block chain: contacts per grain at t = 0 {contacts} == [1, 2, 2, 1]")
+
 res = {}
 for model in ("mdi", "advmu"):
     for n in (16, 32):
