@@ -60,9 +60,14 @@ inline double dh(const double* phi, int n, int a, int g) {
   return 2 * p * (s.s1 - p - phi[g]);
 }
 // h_S = Σ_grains h_a = 1 − h_V on the simplex; written out for off-simplex consistency.
+// One pass: the sums are shared by all grains (O(n), not O(n²)).
 inline double h_solid(const double* phi, int n) {
+  const Sums s = sums(phi, n);
   double hs = 0;
-  for (int a = 1; a < n; ++a) hs += h(phi, n, a);
+  for (int a = 1; a < n; ++a) {
+    const double p = phi[a];
+    hs += 3 * p * p - 2 * p * p * p + 2 * p * pairs_without(s, p);
+  }
   return hs;
 }
 inline double dh_solid(const double* phi, int n, int g) {
@@ -104,11 +109,20 @@ inline double c_from_mu(const ModelParams& m, double mu, double hs) {
   return m.c_solid_eq * hs + m.chi * mu;
 }
 
-// Chemical driving force Σ_b ψ_b(μ) ∂h_b/∂φ_a.
+// Chemical driving force Σ_b ψ_b(μ) ∂h_b/∂φ_a, in one pass over the phases (O(n)):
+// with ∂h_b/∂φ_a = 2φ_b(s1 − φ_b − φ_a) for b ≠ a, the sum over b ≠ a is
+// (T − 2ψ_aφ_a(s1 − φ_a)) − φ_a(U − 2ψ_aφ_a), T = Σ 2ψ_bφ_b(s1 − φ_b), U = Σ 2ψ_bφ_b.
 inline double chem_force(const double* phi, int n, const ModelParams& m, double mu, int a) {
-  double f = 0;
-  for (int b = 0; b < n; ++b) f += psi(m, b, mu) * dh(phi, n, b, a);
-  return f;
+  const Sums s = sums(phi, n);
+  double T = 0, U = 0;
+  for (int b = 0; b < n; ++b) {
+    const double pb = 2.0 * psi(m, b, mu) * phi[b];
+    T += pb * (s.s1 - phi[b]);
+    U += pb;
+  }
+  const double pa = phi[a], psa = psi(m, a, mu);
+  const double self = psa * (6 * pa - 6 * pa * pa + 2 * pairs_without(s, pa));
+  return self + (T - 2 * psa * pa * (s.s1 - pa)) - pa * (U - 2 * psa * pa);
 }
 
 // Mobility M = χ [D_vol h_S + D_s Σ_a 4φ_aφ_V + D_gb Σ_{a<b grains} 4φ_aφ_b] (option A).
