@@ -35,6 +35,7 @@ add_library(pfsinter_lib
   src/diagnostics.cpp
   src/output.cpp
   src/stepper.cpp
+  src/imex.cpp
   src/run.cpp
 )
 target_include_directories(pfsinter_lib PUBLIC include ${METIS_INCLUDE_DIR})

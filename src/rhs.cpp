@@ -52,7 +52,7 @@ void advect_cell(const Grid& g, const Box& b, const Stencil& st, const Advection
 }
 
 PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, RhsWork* w,
-                            const AdvectionField* adv) {
+                            const AdvectionField* adv, bool diffusion) {
   PetscFunctionBeginUser;
   Box b;
   PetscCall(grid_box(g, &b));
@@ -89,12 +89,7 @@ PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F
               out[g.slot(active[q] - 1)] = (force[q] - lambda) * inv_te;
         }
         // Solid amount: ∂c/∂t = ∇·(M∇μ) as a sum of face fluxes, so ∫c is exact.
-        double dc = 0;
-        for (int q = 0; q < f.count; ++q) {
-          const PetscInt nb = f.idx[q];
-          dc += 0.5 * (cc.mob[c] + cc.mob[nb]) * (cc.mu[nb] - cc.mu[c]);
-        }
-        out[g.conc()] = dc * inv_dx2;
+        out[g.conc()] = diffusion ? solid_diffusion(cc, c, f, inv_dx2) : 0.0;
         if (advect) {
           advect_cell(g, b, st, *adv, cc, c, active.data(), na, i, j, k, adv_phi.data());
           for (int s = 0; s < K; ++s) out[g.slot(s)] -= adv_phi[s];

@@ -6,7 +6,8 @@
 namespace pfs {
 
 PetscErrorCode stable_step(const Grid& g, const ModelParams& m, Vec Uloc, double dt_factor,
-                           double max_dt, RhsWork* w, StableStep* out) {
+                           double max_dt, RhsWork* w, StableStep* out, bool implicit_diffusion,
+                           double diffusion_multiple) {
   PetscFunctionBeginUser;
   Box b;
   PetscCall(grid_box(g, &b));
@@ -38,13 +39,24 @@ PetscErrorCode stable_step(const Grid& g, const ModelParams& m, Vec Uloc, double
   const double dx2 = g.dx * g.dx;
   out->diffusion = glob[0] > 0 ? dx2 / (2.0 * g.dim * glob[0]) : 1e300;
   out->phase = -glob[1] < 1e299 ? dx2 / (4.0 * g.dim) * (-glob[1]) : 1e300;
+  out->explicit_dt = std::min(out->diffusion, out->phase);
   double dt = out->diffusion;
   out->limit = "diffusion";
-  if (out->phase < dt) {
-    dt = out->phase;
+  if (implicit_diffusion) {
+    // The remaining explicit criterion, times -dt_factor; the diffusion only if asked for.
+    dt = out->phase * dt_factor;
     out->limit = "phase";
+    if (diffusion_multiple > 0 && diffusion_multiple * out->diffusion < dt) {
+      dt = diffusion_multiple * out->diffusion;
+      out->limit = "diffusion";
+    }
+  } else {
+    if (out->phase < dt) {
+      dt = out->phase;
+      out->limit = "phase";
+    }
+    dt *= dt_factor;
   }
-  dt *= dt_factor;
   if (max_dt < dt) {
     dt = max_dt;
     out->limit = "max_dt";

@@ -18,10 +18,24 @@ struct RhsWork {
 void cell_forces(const CellCache& cc, PetscInt cell, const FaceNeighbours& f, const int* active,
                  int nactive, double dx, const ModelParams& m, double* force);
 
+// The μ diffusion of the solid at one cell, Σ_faces M_f (μ_n − μ_c)/Δx² with M_f the mean of
+// the two cells' mobilities: a sum of face fluxes, so its sum over the cells is zero.
+// Shared by the explicit RHS and the implicit part of the IMEX split (imex.hpp).
+inline double solid_diffusion(const CellCache& cc, PetscInt c, const FaceNeighbours& f,
+                              double inv_dx2) {
+  double dc = 0;
+  for (int q = 0; q < f.count; ++q) {
+    const PetscInt nb = f.idx[q];
+    dc += 0.5 * (cc.mob[c] + cc.mob[nb]) * (cc.mu[nb] - cc.mu[c]);
+  }
+  return dc * inv_dx2;
+}
+
 // dU/dt from the ghosted local state Uloc into the global vector F. `adv` carries the
-// grains' velocities (nullptr or inactive: no advection, the DO model).
+// grains' velocities (nullptr or inactive: no advection, the DO model). With
+// `diffusion = false` the μ diffusion of c is left out (it is the implicit part of IMEX).
 PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, RhsWork* w,
-                            const AdvectionField* adv = nullptr);
+                            const AdvectionField* adv = nullptr, bool diffusion = true);
 
 // This rank's share of the two energies below, from a filled cache.
 void local_energies(const Grid& g, const Box& b, const ModelParams& m, const CellCache& cc,

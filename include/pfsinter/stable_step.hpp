@@ -10,10 +10,16 @@ struct StableStep {
   double diffusion = 0;  // Δx² / (2d · max M/χ)
   double phase = 0;      // Δx² / (4d) · min over interface cells of τ(φ)/γ_max(active pairs)
   double dt = 0;         // min of the above and the user cap, times -dt_factor
-  std::string limit;     // which one limits: "diffusion", "phase", "max_dt" or "end"
+  double explicit_dt = 0;  // min(diffusion, phase): the explicit limit, whatever the scheme
+  std::string limit;     // which one limits: "diffusion", "phase", "max_dt", "advection",
+                         // "end" or "rejected" (a step cut after a rejection)
 };
 
+// With `implicit_diffusion` (IMEX: the μ diffusion is in the implicit part) the diffusion limit
+// is reported but does not cap the step, unless `diffusion_multiple` > 0: then the step is at
+// most that multiple of it (how the trade-off study sets "k × the explicit limit").
 PetscErrorCode stable_step(const Grid& g, const ModelParams& m, Vec Uloc, double dt_factor,
-                           double max_dt, RhsWork* w, StableStep* out);
+                           double max_dt, RhsWork* w, StableStep* out,
+                           bool implicit_diffusion = false, double diffusion_multiple = 0);
 
 }  // namespace pfs
