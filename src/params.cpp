@@ -40,6 +40,20 @@ std::vector<OptionSpec> pfsinter_option_table() {
       {"dt_factor", T::Real, "1", 1e-6, 100, "",
        "time step as a fraction of the computed explicit stable step"},
       {"ts_max_dt", T::Real, "1e300", 1e-300, inf, "t0", "upper bound on the time step"},
+      {"imex_diffusion_factor", T::Real, "0", 0, 1e6, "",
+       "-ts_type arkimex: the diffusion is implicit and does not limit the step; > 0 caps the "
+       "step at this multiple of the explicit diffusion limit (-dt_factor applies to the "
+       "phase-field limit)"},
+      {"max_rejections", T::Int, "10", 0, 1e6, "",
+       "rejected attempts of one step (non-finite values, simplex left by more than "
+       "-reject_violation) before the run stops with the last good state written"},
+      {"reject_violation", T::Real, "0.1", 1e-9, 1e3, "",
+       "a step whose slots leave the simplex by more than this is rejected and retried with "
+       "half the step"},
+      {"test_nan_step", T::Int, "-1", -1, 1e9, "steps",
+       "test only: put a NaN into one cell of the right-hand side at this step (-1: never)"},
+      {"test_nan_repeat", T::Flag, "false", 0, 0, "",
+       "test only: inject the NaN at every attempt of -test_nan_step and every later step"},
       {"dx", T::Real, "0.1", 1e-6, 1e6, "l0", "grid spacing"},
       {"eps_cells", T::Real, "4", 1, 64, "cells", "interface parameter eps in grid cells"},
       {"gamma_s", T::Real, "2", 1e-12, 1e6, "E_s0", "surface energy"},
@@ -104,6 +118,11 @@ Params read_params(const Options& o) {
   r.monitor_interval = static_cast<int>(o.integer("monitor_interval"));
   r.dt_factor = o.real("dt_factor");
   r.ts_max_dt = o.real("ts_max_dt");
+  r.imex_diffusion_factor = o.real("imex_diffusion_factor");
+  r.max_rejections = static_cast<int>(o.integer("max_rejections"));
+  r.reject_violation = o.real("reject_violation");
+  r.test_nan_step = static_cast<int>(o.integer("test_nan_step"));
+  r.test_nan_repeat = o.flag("test_nan_repeat");
   o.flag("allow_unused_options");
   r.block_length = o.real("block_length");
   r.pore_radius = o.real("pore_radius");

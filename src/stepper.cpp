@@ -2,19 +2,137 @@
 
 #include <cmath>
 
+#include <cstring>
+
 #include "pfsinter/gb_integrals.hpp"
+#include "pfsinter/imex.hpp"
+#include "pfsinter/options.hpp"
 #include "pfsinter/projection.hpp"
 
 namespace pfs {
 
 namespace {
 
-PetscErrorCode rhs_callback(TS, PetscReal, Vec U, Vec F, void* ctx) {
+// -test_nan_step: a NaN in the right-hand side of the middle cell (on its owner rank).
+PetscErrorCode inject_nan(Stepper* s, TS ts, Vec F) {
+  PetscFunctionBeginUser;
+  if (s->run.test_nan_step < 0) PetscFunctionReturn(0);
+  PetscInt step;
+  PetscCall(TSGetStepNumber(ts, &step));
+  if (step < s->run.test_nan_step || (step > s->run.test_nan_step && !s->run.test_nan_repeat) ||
+      (s->nan_injected && !s->run.test_nan_repeat))
+    PetscFunctionReturn(0);
+  s->nan_injected = true;
+  Box b;
+  PetscCall(grid_box(*s->grid, &b));
+  const PetscInt mid[3] = {s->grid->N[0] / 2, s->grid->N[1] / 2, s->grid->N[2] / 2};
+  bool mine = true;
+  for (int d = 0; d < 3; ++d) mine = mine && mid[d] >= b.xs[d] && mid[d] < b.xs[d] + b.xm[d];
+  if (s->grid->dim == 2) mine = mid[0] >= b.xs[0] && mid[0] < b.xs[0] + b.xm[0] &&
+                                mid[1] >= b.xs[1] && mid[1] < b.xs[1] + b.xm[1];
+  PetscScalar* f;
+  PetscCall(VecGetArray(F, &f));
+  if (mine) f[b.oindex(mid[0], mid[1], s->grid->dim == 2 ? 0 : mid[2]) * s->grid->dof() + s->grid->conc()] = NAN;
+  PetscCall(VecRestoreArray(F, &f));
+  PetscFunctionReturn(0);
+}
+
+// The ghosted state on which the callbacks evaluate: U, projected onto the simplex cell by
+// cell. The state after a step is projected anyway, so explicit Euler sees no change; the
+// stages of rk/arkimex are not, and off the simplex τ(φ) = Σ τφφ/Σ φφ can change sign or
+// vanish (a 2-stage RK then overshoots to φ ≈ −0.3 at triple junctions). Evaluating on the
+// projected stage keeps the right-hand side Lipschitz. c is untouched, so ∫c stays exact.
+PetscErrorCode local_state(Stepper* s, Vec U) {
+  PetscFunctionBeginUser;
+  PetscCall(DMGlobalToLocal(s->grid->da, U, INSERT_VALUES, s->Uloc));
+  PetscInt n;
+  PetscScalar* u;
+  PetscCall(VecGetLocalSize(s->Uloc, &n));
+  PetscCall(VecGetArray(s->Uloc, &u));
+  const int dof = s->grid->dof();
+  for (PetscInt c = 0; c < n / dof; ++c) project_cell(u + c * dof, s->grid->K);
+  PetscCall(VecRestoreArray(s->Uloc, &u));
+  PetscFunctionReturn(0);
+}
+
+// The whole right-hand side (explicit types) or its explicit part (IMEX: no μ diffusion).
+PetscErrorCode rhs_callback(TS ts, PetscReal, Vec U, Vec F, void* ctx) {
   PetscFunctionBeginUser;
   auto* s = static_cast<Stepper*>(ctx);
-  PetscCall(DMGlobalToLocal(s->grid->da, U, INSERT_VALUES, s->Uloc));
+  PetscCall(local_state(s, U));
   const AdvectionField* adv = (s->motion && s->motion->moves()) ? &s->motion->field() : nullptr;
-  PetscCall(rhs_evaluate(*s->grid, s->model, s->Uloc, F, &s->work, adv));
+  PetscCall(rhs_evaluate(*s->grid, s->model, s->Uloc, F, &s->work, adv, !s->imex));
+  PetscCall(inject_nan(s, ts, F));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ifunction_callback(TS, PetscReal, Vec U, Vec Udot, Vec F, void* ctx) {
+  PetscFunctionBeginUser;
+  auto* s = static_cast<Stepper*>(ctx);
+  PetscCall(local_state(s, U));
+  PetscCall(imex_ifunction(*s->grid, s->model, s->Uloc, Udot, F, &s->work));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode ijacobian_callback(TS, PetscReal, Vec U, Vec, PetscReal shift, Mat A, Mat P,
+                                  void* ctx) {
+  PetscFunctionBeginUser;
+  auto* s = static_cast<Stepper*>(ctx);
+  PetscCall(local_state(s, U));
+  PetscCall(imex_ijacobian(*s->grid, s->model, s->Uloc, shift, P, &s->work));
+  if (A != P) {
+    PetscCall(MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY));
+  }
+  PetscFunctionReturn(0);
+}
+
+// What is wrong with a state, or "" : a non-finite value anywhere, or slots that leave the
+// simplex by more than -reject_violation (the projection fixes ~2e-3 at profile feet).
+PetscErrorCode check_state(Stepper* s, Vec U, std::string* what) {
+  PetscFunctionBeginUser;
+  PetscInt n;
+  const PetscScalar* u;
+  PetscCall(VecGetLocalSize(U, &n));
+  PetscCall(VecGetArrayRead(U, &u));
+  const int dof = s->grid->dof(), K = s->grid->K;
+  double loc[2] = {0, 0};  // [non-finite count, largest violation]
+  for (PetscInt c = 0; c < n / dof; ++c) {
+    const PetscScalar* v = u + c * dof;
+    double sum = 0;
+    for (int a = 0; a < dof; ++a)
+      if (!std::isfinite(v[a])) loc[0] += 1;
+    for (int a = 0; a < K; ++a) {
+      loc[1] = std::max(loc[1], -v[a]);
+      loc[1] = std::max(loc[1], v[a] - 1);
+      sum += v[a];
+    }
+    loc[1] = std::max(loc[1], sum - 1);
+  }
+  PetscCall(VecRestoreArrayRead(U, &u));
+  double glob[2];
+  PetscCallMPI(MPI_Allreduce(loc, glob, 2, MPI_DOUBLE, MPI_MAX, PetscObjectComm((PetscObject)U)));
+  char buf[160];
+  what->clear();
+  if (glob[0] > 0) {
+    *what = "non-finite values";
+  } else if (glob[1] > s->run.reject_violation) {
+    std::snprintf(buf, sizeof buf, "simplex left by %.3g > -reject_violation %g", glob[1],
+                  s->run.reject_violation);
+    *what = buf;
+  }
+  PetscFunctionReturn(0);
+}
+
+// Stage check of rk / arkimex: a bad stage makes PETSc retry the step with a smaller one.
+PetscErrorCode stage_check(TS ts, PetscReal, Vec Y, PetscBool* accept) {
+  PetscFunctionBeginUser;
+  void* ctx;
+  PetscCall(TSGetApplicationContext(ts, &ctx));
+  auto* s = static_cast<Stepper*>(ctx);
+  std::string what;
+  PetscCall(check_state(s, Y, &what));
+  *accept = what.empty() ? PETSC_TRUE : PETSC_FALSE;
   PetscFunctionReturn(0);
 }
 
@@ -24,17 +142,30 @@ PetscErrorCode pre_step(TS ts) {
   PetscCall(TSGetApplicationContext(ts, &ctx));
   auto* s = static_cast<Stepper*>(ctx);
   Vec U;
-  PetscReal t;
+  PetscReal t, proposed;
   PetscCall(TSGetSolution(ts, &U));
   PetscCall(TSGetTime(ts, &t));
+  PetscCall(TSGetTimeStep(ts, &proposed));
+  PetscCall(TSGetStepNumber(ts, &s->step_prev));
+  PetscCall(VecCopy(U, s->Ugood));
+  s->t_prev = t;
   PetscCall(DMGlobalToLocal(s->grid->da, U, INSERT_VALUES, s->Uloc));
   PetscCall(stable_step(*s->grid, s->model, s->Uloc, s->run.dt_factor, s->run.ts_max_dt, &s->work,
-                        &s->last));
+                        &s->last, s->imex, s->run.imex_diffusion_factor));
   double dt = s->last.dt;
   if (!(dt > 0) || !std::isfinite(dt)) {
     s->failure = "the computed stable step is not positive and finite (state corrupted?)";
     PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
     PetscFunctionReturn(0);
+  }
+  if (s->reject_scale < 1) {
+    dt *= s->reject_scale;
+    s->last.limit = "rejected";
+  }
+  // The adaptive controller's proposal, with the explicit criteria as caps.
+  if (s->adaptive && s->step_prev > 0 && proposed < dt) {
+    dt = proposed;
+    s->last.limit = "adapt";
   }
   const double left = s->t_end - t;
   if (left <= dt * (1 + 1e-9)) {
@@ -42,10 +173,8 @@ PetscErrorCode pre_step(TS ts) {
     s->last.limit = "end";
   }
   if (s->motion && s->motion->moves()) {
-    PetscInt step;
-    PetscCall(TSGetStepNumber(ts, &step));
     const MotionParams& mp = s->motion->params();
-    if (step % mp.interval == 0) {
+    if (s->step_prev % mp.interval == 0 || s->rejections > 0) {
       PetscCall(s->motion->update(*s->grid, s->model, U, s->Uloc, dt, &s->motion_report));
       if (s->motion_report.limit_factor < 1) ++s->limited_steps;
     }
@@ -64,27 +193,91 @@ PetscErrorCode pre_step(TS ts) {
   PetscFunctionReturn(0);
 }
 
+// Restores the state of the start of the step: a rejected step leaves no trace.
+PetscErrorCode roll_back(Stepper* s, TS ts, Vec U) {
+  PetscFunctionBeginUser;
+  PetscCall(VecCopy(s->Ugood, U));
+  PetscCall(TSSetTime(ts, s->t_prev));
+  PetscCall(TSSetStepNumber(ts, s->step_prev));
+  PetscCall(TSRestartStep(ts));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode stop_with_last_good(Stepper* s, TS ts, Vec U, const std::string& why) {
+  PetscFunctionBeginUser;
+  PetscCall(roll_back(s, ts, U));
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "step %lld (t = %.6g) rejected %lld times (%s); stopped, the last good state "
+                "(t = %.6g) is written",
+                static_cast<long long>(s->step_prev + 1), s->t_prev,
+                static_cast<long long>(s->rejections), why.c_str(), s->t_prev);
+  try {
+    PetscCall(stepper_record(s, U, s->step_prev, s->t_prev, true));
+  } catch (const std::exception& e) {
+    std::snprintf(buf, sizeof buf, "%s", e.what());
+  }
+  s->failure = buf;
+  PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode post_step(TS ts) {
   PetscFunctionBeginUser;
   void* ctx;
   PetscCall(TSGetApplicationContext(ts, &ctx));
   auto* s = static_cast<Stepper*>(ctx);
+  if (!s->failure.empty()) PetscFunctionReturn(0);
   Vec U;
   PetscReal t;
   PetscInt step;
+  TSConvergedReason reason;
   PetscCall(TSGetSolution(ts, &U));
   PetscCall(TSGetTime(ts, &t));
   PetscCall(TSGetStepNumber(ts, &step));
-  PetscReal norm;
-  PetscCall(VecNorm(U, NORM_INFINITY, &norm));
-  if (!std::isfinite(norm)) {
-    char buf[256];
-    std::snprintf(buf, sizeof buf, "non-finite value in the solution at step %lld (t = %.6g); "
-                  "nothing of it was written", static_cast<long long>(step), t);
-    s->failure = buf;
-    PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
+  PetscCall(TSGetConvergedReason(ts, &reason));
+  if (reason < 0) {
+    // PETSc gave up inside the step (stage rejections, non-converging implicit solves).
+    s->rejections = s->run.max_rejections + 1;
+    PetscCall(stop_with_last_good(s, ts, U, TSConvergedReasons[reason]));
     PetscFunctionReturn(0);
   }
+  // Retries PETSc made inside the step (failed stage checks, implicit solves that failed).
+  PetscInt inner;
+  PetscCall(TSGetStepRejections(ts, &inner));
+  if (inner > s->petsc_rejections) {
+    PetscCall(PetscPrintf(PetscObjectComm((PetscObject)ts),
+                          "pfsinter: step %lld (t = %.6g): %lld attempt(s) rejected inside the "
+                          "step (bad stage or failed implicit solve), retried with a smaller "
+                          "step\n",
+                          static_cast<long long>(s->step_prev + 1), s->t_prev,
+                          static_cast<long long>(inner - s->petsc_rejections)));
+    s->total_rejections += inner - s->petsc_rejections;
+    s->petsc_rejections = inner;
+  }
+  std::string what;
+  PetscCall(check_state(s, U, &what));
+  if (!what.empty()) {
+    ++s->rejections;
+    ++s->total_rejections;
+    if (s->rejections > s->run.max_rejections) {
+      PetscCall(stop_with_last_good(s, ts, U, what));
+      PetscFunctionReturn(0);
+    }
+    PetscCall(PetscPrintf(PetscObjectComm((PetscObject)ts),
+                          "pfsinter: step %lld (t = %.6g, dt %.4e) rejected: %s; retrying with "
+                          "half the step\n",
+                          static_cast<long long>(s->step_prev + 1), s->t_prev, t - s->t_prev,
+                          what.c_str()));
+    PetscCall(roll_back(s, ts, U));
+    s->reject_scale *= 0.5;
+    // The end-time check of TSStep may have fired on the rejected step.
+    PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_ITERATING));
+    PetscFunctionReturn(0);
+  }
+  s->rejections = 0;
+  s->reject_scale = std::min(1.0, s->reject_scale * 1.1);
+  s->last.dt = t - s->t_prev;  // the step taken (PETSc may have cut it inside the step)
   double viol;
   PetscCall(project_simplex(*s->grid, U, &viol));
   if (s->motion) s->motion->advance(s->last.dt);
@@ -198,12 +391,12 @@ PetscErrorCode stepper_setup(Stepper* s) {
   PetscFunctionBeginUser;
   MPI_Comm comm = PetscObjectComm((PetscObject)s->grid->da);
   PetscCall(DMCreateLocalVector(s->grid->da, &s->Uloc));
+  PetscCall(DMCreateGlobalVector(s->grid->da, &s->Ugood));
   PetscCall(TSCreate(comm, &s->ts));
   PetscCall(TSSetDM(s->ts, s->grid->da));
   PetscCall(TSSetProblemType(s->ts, TS_NONLINEAR));
   PetscCall(TSSetType(s->ts, TSEULER));
   PetscCall(TSSetApplicationContext(s->ts, s));
-  PetscCall(TSSetRHSFunction(s->ts, nullptr, rhs_callback, s));
   PetscCall(TSSetMaxTime(s->ts, s->t_end));
   PetscCall(TSSetMaxSteps(s->ts, PETSC_MAX_INT));
   PetscCall(TSSetExactFinalTime(s->ts, TS_EXACTFINALTIME_MATCHSTEP));
@@ -215,6 +408,67 @@ PetscErrorCode stepper_setup(Stepper* s) {
   PetscReal tmax;
   PetscCall(TSGetMaxTime(s->ts, &tmax));
   s->t_end = tmax;
+  // The callbacks follow the scheme chosen at run time.
+  TSType type;
+  PetscCall(TSGetType(s->ts, &type));
+  const bool explicit_type = !std::strcmp(type, TSEULER) || !std::strcmp(type, TSRK) ||
+                             !std::strcmp(type, TSSSP);
+  s->imex = !std::strcmp(type, TSARKIMEX);
+  if (!explicit_type && !s->imex)
+    throw InputError(std::string("option -ts_type: '") + type +
+                     "' is not supported (euler, rk, ssp: explicit; arkimex: IMEX)");
+  PetscBool fully = PETSC_FALSE;
+  PetscCall(PetscOptionsGetBool(nullptr, nullptr, "-ts_arkimex_fully_implicit", &fully, nullptr));
+  if (s->imex && fully)
+    throw InputError("option -ts_arkimex_fully_implicit: not supported (the implicit part is "
+                     "the diffusion only)");
+  // Scheme options of the other types are not errors: one options file serves every type.
+  for (const char* o : {"-ts_rk_type", "-ts_ssp_type", "-ts_ssp_nstages", "-ts_arkimex_type"}) {
+    PetscBool has;
+    PetscCall(PetscOptionsHasName(nullptr, nullptr, o, &has));
+  }
+  PetscCall(TSSetRHSFunction(s->ts, nullptr, rhs_callback, s));
+  if (s->imex) {
+    PetscCall(imex_block_fills(*s->grid));
+    PetscCall(DMCreateMatrix(s->grid->da, &s->J));
+    PetscCall(TSSetIFunction(s->ts, nullptr, ifunction_callback, s));
+    PetscCall(TSSetIJacobian(s->ts, s->J, s->J, ijacobian_callback, s));
+    // Defaults of the implicit solve (the system is SPD and linear in c for the stage's φ):
+    // CG + Jacobi (rank-independent); |F| <= 1e-8 (its round-off floor is ~1e-10) and a Krylov
+    // residual <= 1e-10 relative keep ∫c to ~1e-13 per step (measured). The options
+    // database is read again afterwards, so -snes_*/-ksp_*/-pc_* and -snes_fd_color win.
+    SNES snes;
+    KSP ksp;
+    PC pc;
+    SNESLineSearch ls;
+    PetscCall(TSGetSNES(s->ts, &snes));
+    PetscCall(SNESSetType(snes, SNESNEWTONLS));
+    PetscCall(SNESGetLineSearch(snes, &ls));
+    PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHBASIC));
+    PetscCall(SNESSetTolerances(snes, 1e-8, 1e-10, 1e-12, 50, 10000));
+    PetscCall(SNESGetKSP(snes, &ksp));
+    PetscCall(KSPSetType(ksp, KSPCG));
+    PetscCall(KSPGetPC(ksp, &pc));
+    PetscCall(PCSetType(pc, PCJACOBI));
+    PetscCall(KSPSetTolerances(ksp, 1e-10, 1e-11, PETSC_DEFAULT, 1000));
+    PetscCall(SNESSetFromOptions(snes));
+    // Viewers PETSc reads only inside the solves: known, so not "unused".
+    for (const char* o : {"-snes_converged_reason", "-ksp_converged_reason", "-snes_view",
+                          "-ksp_view", "-ts_view"}) {
+      PetscBool has;
+      PetscCall(PetscOptionsHasName(nullptr, nullptr, o, &has));
+    }
+  }
+  PetscCall(TSGetAdapt(s->ts, &adapt));
+  TSAdaptType atype;
+  PetscCall(TSAdaptGetType(adapt, &atype));
+  s->adaptive = std::strcmp(atype, TSADAPTNONE) != 0;
+  // Rejections: PETSc retries failed stages inside rk/arkimex steps; the post-step rolls back
+  // a bad result of any scheme. Neither is an error of PETSc's: the stepper reports it.
+  PetscCall(TSSetMaxStepRejections(s->ts, s->run.max_rejections));
+  PetscCall(TSSetMaxSNESFailures(s->ts, -1));
+  PetscCall(TSSetErrorIfStepFails(s->ts, PETSC_FALSE));
+  if (std::strcmp(type, TSEULER) != 0) PetscCall(TSSetFunctionDomainError(s->ts, stage_check));
   PetscCall(TSSetPreStep(s->ts, pre_step));
   PetscCall(TSSetPostStep(s->ts, post_step));
   PetscFunctionReturn(0);
@@ -231,12 +485,18 @@ PetscErrorCode stepper_solve(Stepper* s, Vec U) {
   PetscCall(TSGetStepNumber(s->ts, &step));
   PetscCall(TSGetTime(s->ts, &t));
   if (s->failure.empty()) PetscCall(stepper_record(s, U, step, t, true));
+  if (s->total_rejections > 0)
+    PetscCall(PetscPrintf(PetscObjectComm((PetscObject)s->ts),
+                          "pfsinter: %lld step attempts rejected and retried\n",
+                          static_cast<long long>(s->total_rejections)));
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode stepper_destroy(Stepper* s) {
   PetscFunctionBeginUser;
   PetscCall(TSDestroy(&s->ts));
+  PetscCall(MatDestroy(&s->J));
+  PetscCall(VecDestroy(&s->Ugood));
   PetscCall(VecDestroy(&s->Uloc));
   PetscFunctionReturn(0);
 }

@@ -41,6 +41,11 @@ struct RunParams {
   int monitor_interval = 100; // steps between log lines
   double dt_factor = 1.0;     // fraction of the computed stable step
   double ts_max_dt = 1e300;   // user cap on the step
+  double imex_diffusion_factor = 0;  // IMEX: cap at this multiple of the diffusion limit (0: none)
+  int max_rejections = 10;    // consecutive rejected attempts of a step before the run stops
+  double reject_violation = 0.1;  // a step whose slots leave the simplex by more is rejected
+  int test_nan_step = -1;     // test only: a NaN in one cell of the RHS at this step (-1: never)
+  bool test_nan_repeat = false;   // test only: at every attempt of that step and after
   double t_end = 0.02;        // default -ts_max_time
   double block_length = 0;    // block_chain: grain length [voxels], 0 = 2R
   double pore_radius = 0;     // block_chain: pore radius [voxels], 0 = R/2

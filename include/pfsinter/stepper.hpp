@@ -1,9 +1,17 @@
 // TS set-up from options and the pre/post-step hooks: the only place that knows the order
 // of things in a step.
-//   pre-step : stable step from the current state (MODEL.md §4), clipped to the end time;
-//              then the grain velocities for that step (and the advection limit)
-//   RHS      : rhs_evaluate (explicit types integrate the whole right-hand side)
-//   post-step: non-finite check, simplex projection, grain displacements, monitor, output
+//   pre-step : keep the state (for a rejection); stable step from it (MODEL.md §4; with IMEX
+//              without the diffusion limit), cut after rejections, min with the adaptive
+//              proposal, clipped to the end time; then the grain velocities for that step
+//              (and the advection limit)
+//   RHS      : explicit types (euler, rk, ssp) integrate the whole rhs_evaluate; arkimex puts
+//              the μ diffusion of c into the IFunction (imex.hpp), the rest into the RHS
+//   stages   : rk/arkimex check every stage (finite, near the simplex); PETSc retries a
+//              failed stage with a smaller step
+//   post-step: the same check on the result: a failed step is rolled back (state, time, step
+//              number) and retried with half the step; after -max_rejections the run stops
+//              with the last good state written. Then simplex projection, TSRestartStep,
+//              grain displacements, monitor, output
 #pragma once
 #include <petscts.h>
 
@@ -38,6 +46,18 @@ struct Stepper {
   PetscInt limited_steps = 0;     // steps whose MDi displacement was scaled down
   double L0 = 0;                  // first–last grain distance at t = 0 (strain)
   Vec3 axis0 = {1, 0, 0};         // its direction
+  // Scheme and step control (issue 5).
+  bool imex = false;              // -ts_type arkimex: diffusion implicit
+  bool adaptive = false;          // a TSAdapt other than none proposes the step
+  Mat J = nullptr;                // IMEX Jacobian (c–c coupling and the slots' diagonal)
+  Vec Ugood = nullptr;            // state at the start of the step (rollback)
+  double t_prev = 0;              // its time
+  PetscInt step_prev = 0;         // its step number
+  double reject_scale = 1;        // cut of the step after rejections, recovers by 1.1 a step
+  PetscInt rejections = 0;        // consecutive rejected attempts of the current step
+  PetscInt total_rejections = 0;  // all rejected attempts of the run (ours and PETSc's)
+  PetscInt petsc_rejections = 0;  // TSGetStepRejections at the last post-step
+  bool nan_injected = false;      // -test_nan_step done
 };
 
 // Creates the TS on the grid's DMDA, applies -ts_* options (default: forward Euler with the
