@@ -89,6 +89,23 @@ double GrainSpec::inside_distance(const double* x, int dim) const {
   return out2 > 0 ? -std::sqrt(out2) : -in;
 }
 
+void split_between_nearest(const std::vector<GrainSpec>& grains, long g1, long g2, double p1,
+                           double p2, double phi_s, int dim, double eps, double* slots) {
+  if (g2 < 0) {
+    slots[grains[g1].slot] += phi_s;
+    return;
+  }
+  double sep = 0;
+  for (int d = 0; d < dim; ++d) {
+    const double e = grains[g2].centre[d] - grains[g1].centre[d];
+    sep += e * e;
+  }
+  const double bis = (p2 - p1) / (2.0 * std::sqrt(sep));  // > 0 on g1's side
+  const double w1 = model::profile(bis, eps);
+  slots[grains[g1].slot] += phi_s * w1;
+  slots[grains[g2].slot] += phi_s * (1.0 - w1);
+}
+
 int colour_grains(std::vector<GrainSpec>* grains, double gap) {
   const size_t n = grains->size();
   int K = 0;
@@ -239,17 +256,20 @@ PetscErrorCode scene_initialise(const Scene& s, const Grid& g, const ModelParams
           // distance |x − c|² − R²; their bisector carries the GB profile.
           double solid = -1e300;
           size_t g1 = 0, g2 = 0;
-          double p1 = 1e300, p2 = 1e300, r[2] = {0, 0};
+          double p1 = 1e300, p2 = 1e300;
           for (size_t q = s.matrix ? 1 : 0; q < ng; ++q) {
             double d2 = 0;
             for (int d = 0; d < g.dim; ++d) d2 += (x[d] - s.grains[q].centre[d]) * (x[d] - s.grains[q].centre[d]);
-            const double rq = std::sqrt(d2), pw = d2 - s.grains[q].radius * s.grains[q].radius;
+            const double pw = d2 - s.grains[q].radius * s.grains[q].radius;
             solid = std::max(solid, s.grains[q].inside_distance(x, g.dim));
             if (pw < p1) {
-              p2 = p1; g2 = g1; r[1] = r[0];
-              p1 = pw; g1 = q; r[0] = rq;
+              p2 = p1;
+              g2 = g1;
+              p1 = pw;
+              g1 = q;
             } else if (pw < p2) {
-              p2 = pw; g2 = q; r[1] = rq;
+              p2 = pw;
+              g2 = q;
             }
           }
           for (const auto& pr : s.pores) {
@@ -263,21 +283,9 @@ PetscErrorCode scene_initialise(const Scene& s, const Grid& g, const ModelParams
             slots[s.grains[0].slot] = 1.0 - inner;
           } else {
             const double phi_s = model::profile(solid, m.eps);
-            if (ng == 1) {
-              slots[s.grains[g1].slot] = phi_s;
-            } else {
-              double sep = 0;
-              for (int d = 0; d < g.dim; ++d) {
-                const double e = s.grains[g2].centre[d] - s.grains[g1].centre[d];
-                sep += e * e;
-              }
-              const double bis = (p2 - p1) / (2.0 * std::sqrt(sep));  // > 0 on g1's side
-              const double w1 = model::profile(bis, m.eps);
-              slots[s.grains[g1].slot] += phi_s * w1;
-              slots[s.grains[g2].slot] += phi_s * (1.0 - w1);
-            }
+            split_between_nearest(s.grains, static_cast<long>(g1), ng == 1 ? -1 : static_cast<long>(g2),
+                                  p1, p2, phi_s, g.dim, m.eps, slots.data());
           }
-          (void)r;
         }
         PetscScalar* uc = u + b.oindex(i, j, k) * dof;
         phases[0] = 1.0;

@@ -375,19 +375,9 @@ PetscErrorCode packing_initialise(const Scene& s, const Grid& g, const ModelPara
         std::fill(slots.begin(), slots.end(), 0.0);
         const double phi_s = model::profile(solid, m.eps);
         if (phi_s > 0 && g1 >= 0) {
-          if (g2 < 0 || s.grains.size() == 1) {
-            slots[s.grains[g1].slot] = phi_s;
-          } else {
-            double sep = 0;
-            for (int d = 0; d < g.dim; ++d) {
-              const double e = s.grains[g2].centre[d] - s.grains[g1].centre[d];
-              sep += e * e;
-            }
-            const double bis = (p2 - p1) / (2.0 * std::sqrt(sep));  // > 0 on g1's side
-            const double w1 = model::profile(bis, m.eps);
-            slots[s.grains[g1].slot] += phi_s * w1;
-            slots[s.grains[g2].slot] += phi_s * (1.0 - w1);
-          }
+          split_between_nearest(s.grains, static_cast<long>(g1),
+                                (g2 < 0 || s.grains.size() == 1) ? -1 : static_cast<long>(g2), p1,
+                                p2, phi_s, g.dim, m.eps, slots.data());
         }
         PetscScalar* uc = u + b.oindex(i, j, k) * dof;
         // h_S from the non-zero phases only (vapour first, slots ascending): zeros add

@@ -48,6 +48,12 @@ Scene build_scene(const Params& p);
 // `gap` get different slots. Returns K.
 int colour_grains(std::vector<GrainSpec>* grains, double gap);
 
+// Shares the solid fraction phi_s of a point between its two nearest grains g1, g2 (by power
+// distance p = |x − c|² − R², p1 ≤ p2) with the GB profile across their power bisector;
+// g2 < 0: all to g1. Adds into slots[grain.slot].
+void split_between_nearest(const std::vector<GrainSpec>& grains, long g1, long g2, double p1,
+                           double p2, double phi_s, int dim, double eps, double* slots);
+
 // Fills U (global vector of the grid) with the scene's fields.
 PetscErrorCode scene_initialise(const Scene& s, const Grid& g, const ModelParams& m, Vec U);
 
