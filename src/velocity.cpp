@@ -4,6 +4,7 @@
 
 #include "pfsinter/gb_integrals.hpp"
 #include "pfsinter/model.hpp"
+#include "pfsinter/slot_remap.hpp"
 
 namespace pfs {
 
@@ -79,6 +80,19 @@ PetscErrorCode GrainMotion::update(const Grid& g, const ModelParams& m, Vec U, V
   *rep = MotionReport{};
   rep->updated = true;
   PetscCall(grain_table_update(g, U, &table_));
+  // Slot-mates that came closer than two interface widths: move one to a free slot.
+  std::vector<RemapEvent> events;
+  int unresolved = 0;
+  PetscCall(remap_close_slot_mates(g, U, &table_, 2.0 * M_PI * M_PI * m.eps / 4.0, &events, &unresolved));
+  for (const auto& e : events)
+    PetscCall(PetscPrintf(comm_, "pfsinter: grain %lld moved from slot %d to slot %d (came close to a slot-mate)\n",
+                          static_cast<long long>(e.grain), e.from, e.to));
+  if (unresolved > 0 && !warned_no_slot_) {
+    PetscCall(PetscPrintf(comm_, "pfsinter: warning: %d grain(s) are close to a slot-mate and no slot is free (K = %d)\n",
+                          unresolved, g.K));
+    warned_no_slot_ = true;
+  }
+  rep->remapped = static_cast<PetscInt>(events.size());
   PetscCall(advection_owner_map(g, table_, &field_));
   PetscCall(DMGlobalToLocal(g.da, U, INSERT_VALUES, Uloc));
   switch (p_.model) {

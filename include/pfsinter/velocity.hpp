@@ -30,6 +30,7 @@ struct MotionReport {
   PetscInt contacts = 0;
   std::array<double, 3> rrmse = {0, 0, 0};  // -displacement both: LSQR vs linear fit
   PetscInt lsqr_iterations = 0;
+  PetscInt remapped = 0;      // grains moved to another slot
 };
 
 class GrainMotion {
@@ -75,6 +76,7 @@ class GrainMotion {
   CellCache cache_;
   DM jump_dm_ = nullptr;  // dof-1 layout of the per-cell jump density ΩΔn
   Vec jump_ = nullptr;
+  bool warned_no_slot_ = false;
 };
 
 }  // namespace pfs
