@@ -52,6 +52,9 @@ std::vector<OptionSpec> pfsinter_option_table() {
        "half the step"},
       {"test_nan_step", T::Int, "-1", -1, 1e9, "steps",
        "test only: put a NaN into one cell of the right-hand side at this step (-1: never)"},
+      {"test_noise", T::Real, "0", 0, 1e12, "1/t0",
+       "test only: add A xi to every slot's rate, xi uniform in [-1, 1] per cell, slot and "
+       "right-hand-side evaluation (xi-like noise; c untouched, so int c stays exact)"},
       {"test_nan_repeat", T::Flag, "false", 0, 0, "",
        "test only: inject the NaN at every attempt of -test_nan_step and every later step"},
       {"dx", T::Real, "0.1", 1e-6, 1e6, "l0", "grid spacing"},
@@ -123,6 +126,7 @@ Params read_params(const Options& o) {
   r.reject_violation = o.real("reject_violation");
   r.test_nan_step = static_cast<int>(o.integer("test_nan_step"));
   r.test_nan_repeat = o.flag("test_nan_repeat");
+  r.test_noise = o.real("test_noise");
   o.flag("allow_unused_options");
   r.block_length = o.real("block_length");
   r.pore_radius = o.real("pore_radius");

@@ -55,6 +55,36 @@ PetscErrorCode local_state(Stepper* s, Vec U) {
   PetscFunctionReturn(0);
 }
 
+// -test_noise: A ξ on every slot rate, ξ uniform in [−1, 1] from a hash of (global cell, slot,
+// evaluation count), so the noise is the same on any number of ranks.
+PetscErrorCode add_noise(Stepper* s, Vec F) {
+  PetscFunctionBeginUser;
+  const double A = s->run.test_noise;
+  ++s->rhs_calls;
+  if (A <= 0) PetscFunctionReturn(0);
+  Box b;
+  PetscCall(grid_box(*s->grid, &b));
+  PetscScalar* f;
+  PetscCall(VecGetArray(F, &f));
+  const int dof = s->grid->dof();
+  for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
+    for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
+      for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
+        const unsigned long long cell =
+            static_cast<unsigned long long>((k * s->grid->N[1] + j) * s->grid->N[0] + i);
+        for (int sl = 0; sl < s->grid->K; ++sl) {
+          unsigned long long z = (cell * 64 + sl) * 0x9E3779B97F4A7C15ULL + s->rhs_calls * 0xBF58476D1CE4E5B9ULL;
+          z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;  // splitmix64 finaliser
+          z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+          z ^= z >> 31;
+          const double xi = 2.0 * (static_cast<double>(z >> 11) * 0x1.0p-53) - 1.0;
+          f[b.oindex(i, j, k) * dof + s->grid->slot(sl)] += A * xi;
+        }
+      }
+  PetscCall(VecRestoreArray(F, &f));
+  PetscFunctionReturn(0);
+}
+
 // The whole right-hand side (explicit types) or its explicit part (IMEX: no μ diffusion).
 PetscErrorCode rhs_callback(TS ts, PetscReal, Vec U, Vec F, void* ctx) {
   PetscFunctionBeginUser;
@@ -62,6 +92,7 @@ PetscErrorCode rhs_callback(TS ts, PetscReal, Vec U, Vec F, void* ctx) {
   PetscCall(local_state(s, U));
   const AdvectionField* adv = (s->motion && s->motion->moves()) ? &s->motion->field() : nullptr;
   PetscCall(rhs_evaluate(*s->grid, s->model, s->Uloc, F, &s->work, adv, !s->imex));
+  PetscCall(add_noise(s, F));
   PetscCall(inject_nan(s, ts, F));
   PetscFunctionReturn(0);
 }
@@ -175,7 +206,11 @@ PetscErrorCode pre_step(TS ts) {
   if (s->motion && s->motion->moves()) {
     const MotionParams& mp = s->motion->params();
     if (s->step_prev % mp.interval == 0 || s->rejections > 0) {
-      PetscCall(s->motion->update(*s->grid, s->model, U, s->Uloc, dt, &s->motion_report));
+      // The velocities are held for -velocity_interval steps: MDi's jump u is the one of that
+      // whole interval (v = u/(interval·Δt)), not of one step repeated interval times (which
+      // moved the grains interval × too far and turned the chain's shrinkage into growth).
+      PetscCall(s->motion->update(*s->grid, s->model, U, s->Uloc, dt * mp.interval,
+                                  &s->motion_report));
       if (s->motion_report.limit_factor < 1) ++s->limited_steps;
     }
     // ADV-μ and imposed velocities do not depend on Δt: the ordinary CFL limit applies.
@@ -434,7 +469,8 @@ PetscErrorCode stepper_setup(Stepper* s) {
     PetscCall(TSSetIFunction(s->ts, nullptr, ifunction_callback, s));
     PetscCall(TSSetIJacobian(s->ts, s->J, s->J, ijacobian_callback, s));
     // Defaults of the implicit solve (the system is SPD and linear in c for the stage's φ):
-    // CG + Jacobi (rank-independent); |F| <= 1e-8 (its round-off floor is ~1e-10) and a Krylov
+    // CG + Jacobi (rank-independent); |F| <= max(1e-8, 1e-9 |F0|) (Newton reaches it in two
+    // iterations: the first settles the stage's slots, the second c) and a Krylov
     // residual <= 1e-10 relative keep ∫c to ~1e-13 per step (measured). The options
     // database is read again afterwards, so -snes_*/-ksp_*/-pc_* and -snes_fd_color win.
     SNES snes;
@@ -445,7 +481,7 @@ PetscErrorCode stepper_setup(Stepper* s) {
     PetscCall(SNESSetType(snes, SNESNEWTONLS));
     PetscCall(SNESGetLineSearch(snes, &ls));
     PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHBASIC));
-    PetscCall(SNESSetTolerances(snes, 1e-8, 1e-10, 1e-12, 50, 10000));
+    PetscCall(SNESSetTolerances(snes, 1e-8, 1e-9, 1e-12, 50, 10000));
     PetscCall(SNESGetKSP(snes, &ksp));
     PetscCall(KSPSetType(ksp, KSPCG));
     PetscCall(KSPGetPC(ksp, &pc));

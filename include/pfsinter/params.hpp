@@ -46,6 +46,7 @@ struct RunParams {
   double reject_violation = 0.1;  // a step whose slots leave the simplex by more is rejected
   int test_nan_step = -1;     // test only: a NaN in one cell of the RHS at this step (-1: never)
   bool test_nan_repeat = false;   // test only: at every attempt of that step and after
+  double test_noise = 0;      // test only: amplitude of a xi-like noise on the slot rates
   double t_end = 0.02;        // default -ts_max_time
   double block_length = 0;    // block_chain: grain length [voxels], 0 = 2R
   double pore_radius = 0;     // block_chain: pore radius [voxels], 0 = R/2

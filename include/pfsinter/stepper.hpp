@@ -58,6 +58,7 @@ struct Stepper {
   PetscInt total_rejections = 0;  // all rejected attempts of the run (ours and PETSc's)
   PetscInt petsc_rejections = 0;  // TSGetStepRejections at the last post-step
   bool nan_injected = false;      // -test_nan_step done
+  unsigned long long rhs_calls = 0;  // right-hand-side evaluations (seed of -test_noise)
 };
 
 // Creates the TS on the grid's DMDA, applies -ts_* options (default: forward Euler with the
