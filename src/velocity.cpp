@@ -261,10 +261,24 @@ PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, 
   if (all.empty()) PetscFunctionReturn(0);  // nothing touches: nothing moves
   int size;
   PetscCallMPI(MPI_Comm_size(comm_, &size));
-  label_components(all, &table_);
-  const Ownership own = ownership_metis(static_cast<PetscInt>(N), all, size);
-  const ContactSet rows = distribute(comm_, g.dim, all, own);
-  PetscCall(solver_.build(table_, rows, own));
+  // The contact graph changes rarely: partition and assemble C only when it does.
+  std::vector<std::pair<PetscInt, PetscInt>> pairs;
+  pairs.reserve(all.size());
+  for (const auto& c : all) pairs.emplace_back(c.a, c.b);
+  const bool rebuild = pairs != last_pairs_;
+  if (rebuild) {
+    label_components(all, &table_);
+    own_ = ownership_metis(static_cast<PetscInt>(N), all, size);
+  } else {
+    for (size_t q = 0; q < N; ++q) table_.grains[q].component = components_[q];
+  }
+  const ContactSet rows = distribute(comm_, g.dim, all, own_);
+  if (rebuild) {
+    PetscCall(solver_.build(table_, rows, own_));
+    last_pairs_ = pairs;
+    components_.resize(N);
+    for (size_t q = 0; q < N; ++q) components_[q] = table_.grains[q].component;
+  }
   Displacements disp;
   PetscCall(solver_.solve(table_, rows, p_.displacement, &disp));
   rep->rrmse = disp.rrmse;

@@ -7,6 +7,7 @@
 #pragma once
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pfsinter/advection.hpp"
@@ -77,6 +78,10 @@ class GrainMotion {
   DM jump_dm_ = nullptr;  // dof-1 layout of the per-cell jump density ΩΔn
   Vec jump_ = nullptr;
   bool warned_no_slot_ = false;
+  // The last contact graph, its partition and components: C is rebuilt only when it changes.
+  std::vector<std::pair<PetscInt, PetscInt>> last_pairs_;
+  Ownership own_;
+  std::vector<PetscInt> components_;
 };
 
 }  // namespace pfs
