@@ -1,5 +1,6 @@
 #include "pfsinter/diagnostics.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "pfsinter/model.hpp"
@@ -46,6 +47,7 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
   const int K = g.K, n = K + 1;
   // Local sums: [c, h_S, h_S μ, then per slot mass, mx, my, mz].
   std::vector<double> loc(3 + 4 * K, 0.0), glob(3 + 4 * K);
+  PetscInt lo[3] = {PETSC_MAX_INT, PETSC_MAX_INT, PETSC_MAX_INT}, hi[3] = {-1, -1, -1};
   for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
     for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
       for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
@@ -53,6 +55,13 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
         const double* p = cc.phases(c);
         const double hs = model::h_solid(p, n);
         loc[0] += u[c * g.dof() + g.conc()];
+        if (p[model::kVapour] <= 0.5) {
+          const PetscInt ijk[3] = {i, j, k};
+          for (int d = 0; d < 3; ++d) {
+            lo[d] = std::min(lo[d], ijk[d]);
+            hi[d] = std::max(hi[d], ijk[d]);
+          }
+        }
         loc[1] += hs;
         loc[2] += hs * cc.mu[c];
         const double x[3] = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
@@ -64,9 +73,14 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
   PetscCall(VecRestoreArrayRead(Uloc, &u));
   PetscCallMPI(MPI_Allreduce(loc.data(), glob.data(), static_cast<int>(loc.size()), MPI_DOUBLE,
                              MPI_SUM, PetscObjectComm((PetscObject)g.da)));
+  PetscInt nlo[3], nhi[3];
+  PetscCallMPI(MPI_Allreduce(lo, nlo, 3, MPIU_INT, MPI_MIN, PetscObjectComm((PetscObject)g.da)));
+  PetscCallMPI(MPI_Allreduce(hi, nhi, 3, MPIU_INT, MPI_MAX, PetscObjectComm((PetscObject)g.da)));
   const double dv = g.cell_volume();
-  out->solid_amount = glob[0] * dv;
+  double box = nhi[0] >= 0 ? dv : 0.0;
+  for (int d = 0; d < g.dim && box > 0; ++d) box *= static_cast<double>(nhi[d] - nlo[d] + 1);
   out->solid_volume = glob[1] * dv;
+  out->density = box > 0 ? out->solid_volume / box : 0.0;
   out->mu_solid_mean = glob[1] > 0 ? glob[2] / glob[1] : 0.0;
   out->slot_mass.assign(K, 0.0);
   out->slot_bary.assign(K, {0, 0, 0});

@@ -181,12 +181,12 @@ void Output::write_series(const SeriesRow& row) {
   std::ostringstream o;
   o.precision(17);
   o << "step,time,dt,dt_limit,solid_amount,mass_drift,neck,centre_distance,free_energy,strain,"
-       "rigid_strain,max_speed,rrmse_x,rrmse_y,rrmse_z,limited_steps\n";
+       "rigid_strain,max_speed,rrmse_x,rrmse_y,rrmse_z,limited_steps,density\n";
   for (const auto& r : rows_)
     o << r.step << "," << r.time << "," << r.dt << "," << r.limit << "," << r.solid_amount << ","
       << r.mass_drift << "," << r.neck << "," << r.centre_distance << "," << r.free_energy << ","
       << r.strain << "," << r.rigid_strain << "," << r.max_speed << "," << r.rrmse[0] << ","
-      << r.rrmse[1] << "," << r.rrmse[2] << "," << r.limited_steps << "\n";
+      << r.rrmse[1] << "," << r.rrmse[2] << "," << r.limited_steps << "," << r.density << "\n";
   write_file_atomic(dir_ + "/timeseries.csv", o.str());
 }
 

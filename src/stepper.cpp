@@ -89,19 +89,23 @@ PetscErrorCode add_noise(Stepper* s, Vec F) {
 PetscErrorCode rhs_callback(TS ts, PetscReal, Vec U, Vec F, void* ctx) {
   PetscFunctionBeginUser;
   auto* s = static_cast<Stepper*>(ctx);
+  const double t0 = MPI_Wtime();
   PetscCall(local_state(s, U));
   const AdvectionField* adv = (s->motion && s->motion->moves()) ? &s->motion->field() : nullptr;
   PetscCall(rhs_evaluate(*s->grid, s->model, s->Uloc, F, &s->work, adv, !s->imex));
   PetscCall(add_noise(s, F));
   PetscCall(inject_nan(s, ts, F));
+  s->time_fields += MPI_Wtime() - t0;
   PetscFunctionReturn(0);
 }
 
 PetscErrorCode ifunction_callback(TS, PetscReal, Vec U, Vec Udot, Vec F, void* ctx) {
   PetscFunctionBeginUser;
   auto* s = static_cast<Stepper*>(ctx);
+  const double t0 = MPI_Wtime();
   PetscCall(local_state(s, U));
   PetscCall(imex_ifunction(*s->grid, s->model, s->Uloc, Udot, F, &s->work));
+  s->time_fields += MPI_Wtime() - t0;
   PetscFunctionReturn(0);
 }
 
@@ -109,8 +113,10 @@ PetscErrorCode ijacobian_callback(TS, PetscReal, Vec U, Vec, PetscReal shift, Ma
                                   void* ctx) {
   PetscFunctionBeginUser;
   auto* s = static_cast<Stepper*>(ctx);
+  const double t0 = MPI_Wtime();
   PetscCall(local_state(s, U));
   PetscCall(imex_ijacobian(*s->grid, s->model, s->Uloc, shift, P, &s->work));
+  s->time_fields += MPI_Wtime() - t0;
   if (A != P) {
     PetscCall(MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY));
     PetscCall(MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY));
@@ -209,8 +215,10 @@ PetscErrorCode pre_step(TS ts) {
       // The velocities are held for -velocity_interval steps: MDi's jump u is the one of that
       // whole interval (v = u/(interval·Δt)), not of one step repeated interval times (which
       // moved the grains interval × too far and turned the chain's shrinkage into growth).
+      const double t0 = MPI_Wtime();
       PetscCall(s->motion->update(*s->grid, s->model, U, s->Uloc, dt * mp.interval,
                                   &s->motion_report));
+      s->time_motion += MPI_Wtime() - t0;
       if (s->motion_report.limit_factor < 1) ++s->limited_steps;
     }
     // ADV-μ and imposed velocities do not depend on Δt: the ordinary CFL limit applies.
@@ -359,7 +367,17 @@ PetscErrorCode write_grain_rows(Stepper* s, Vec U, double t) {
   PetscFunctionReturn(0);
 }
 
+PetscErrorCode stepper_record_now(Stepper* s, Vec U, PetscInt step, double t, bool force);
+
 PetscErrorCode stepper_record(Stepper* s, Vec U, PetscInt step, double t, bool force) {
+  PetscFunctionBeginUser;
+  const double t0 = MPI_Wtime();
+  PetscCall(stepper_record_now(s, U, step, t, force));
+  s->time_output += MPI_Wtime() - t0;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode stepper_record_now(Stepper* s, Vec U, PetscInt step, double t, bool force) {
   PetscFunctionBeginUser;
   const bool out_due = force || step % s->run.output_interval == 0;
   const bool mon_due = force || step % s->run.monitor_interval == 0;
@@ -391,13 +409,17 @@ PetscErrorCode stepper_record(Stepper* s, Vec U, PetscInt step, double t, bool f
   s->max_mass_drift = std::max(s->max_mass_drift, std::fabs(drift));
   const double dt = step == 0 ? 0.0 : s->last.dt;
   const std::string limit = step == 0 ? "-" : s->last.limit;
-  if (mon_due)
+  if (mon_due) {
+    // ETA from the wall time so far and the fraction of -ts_max_time done.
+    const double elapsed = MPI_Wtime() - s->wall_start;
+    const double eta = t > 0 ? elapsed * (s->t_end - t) / t : NAN;
     PetscCall(PetscPrintf(PetscObjectComm((PetscObject)s->ts),
-                          "step %8lld  t %.6e  dt %.4e (%s)  strain %+.4e  mass drift %+.3e  "
-                          "F %.6e%s\n",
-                          static_cast<long long>(step), t, dt, limit.c_str(), strain, drift,
-                          s->diag.free_energy,
+                          "step %8lld  t %.6e  dt %.4e (%s)  strain %+.4e  density %.4f  "
+                          "mass drift %+.3e  F %.6e  ETA %.0f s%s\n",
+                          static_cast<long long>(step), t, dt, limit.c_str(), strain,
+                          s->diag.density, drift, s->diag.free_energy, eta,
                           s->motion_report.limit_factor < 1 ? "  (displacement limited)" : ""));
+  }
   if (out_due && s->output->enabled()) {
     PetscCall(s->output->write_fields(*s->grid, s->model, step, t, U));
     SeriesRow r;
@@ -410,6 +432,7 @@ PetscErrorCode stepper_record(Stepper* s, Vec U, PetscInt step, double t, bool f
     r.neck = s->diag.neck;
     r.centre_distance = s->diag.centre_distance;
     r.free_energy = s->diag.free_energy;
+    r.density = s->diag.density;
     r.strain = strain;
     r.rigid_strain = rigid;
     r.max_speed = s->motion_report.max_speed;
@@ -513,6 +536,7 @@ PetscErrorCode stepper_setup(Stepper* s) {
 PetscErrorCode stepper_solve(Stepper* s, Vec U) {
   PetscFunctionBeginUser;
   PetscCall(TSSetSolution(s->ts, U));
+  s->wall_start = MPI_Wtime();
   PetscCall(stepper_record(s, U, 0, 0.0, true));
   PetscCall(TSSolve(s->ts, U));
   // The run may also stop on -ts_max_steps: record the final state once.

@@ -16,6 +16,8 @@ struct Diagnostics {
   double centre_distance = 0;  // two particles: distance of the slot barycentres
   double mu_solid_mean = 0;  // h_S-weighted mean of μ (Gibbs–Thomson checks)
   double solid_volume = 0;   // ∫h_S dV
+  double density = 0;        // solid_volume over the volume of the solid's bounding box
+                             // (cells with 1 − φ_V ≥ ½), MODEL.md §7
   std::vector<double> slot_mass;                 // ∫φ_s dV
   std::vector<std::array<double, 3>> slot_bary;  // ∫φ_s x dV / ∫φ_s dV
 };

@@ -17,6 +17,7 @@ struct SeriesRow {
   double time = 0, dt = 0;
   std::string limit;
   double solid_amount = 0, mass_drift = 0, neck = 0, centre_distance = 0, free_energy = 0;
+  double density = 0;                   // ∫h_S dV over the volume of the solid's bounding box
   double strain = 0, rigid_strain = 0;  // first–last barycentre distance; rigid part Σ v dt
   double max_speed = 0;                 // largest grain speed of the last velocity update
   std::array<double, 3> rrmse = {0, 0, 0};  // -displacement both

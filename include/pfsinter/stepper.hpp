@@ -59,6 +59,11 @@ struct Stepper {
   PetscInt petsc_rejections = 0;  // TSGetStepRejections at the last post-step
   bool nan_injected = false;      // -test_nan_step done
   unsigned long long rhs_calls = 0;  // right-hand-side evaluations (seed of -test_noise)
+  // Where the wall time goes (the end-of-run summary) and the ETA of the progress line.
+  double wall_start = 0;           // MPI_Wtime at the start of the solve
+  double time_fields = 0;          // right-hand side, IFunction and Jacobian evaluations
+  double time_motion = 0;          // velocity updates (grain table, contacts, LSQR / fit)
+  double time_output = 0;          // diagnostics and files
 };
 
 // Creates the TS on the grid's DMDA, applies -ts_* options (default: forward Euler with the

@@ -6,6 +6,8 @@ Bulk diffusion (D_vol = 1e-3) is far slower, so μ̂ is taken on the surface, wh
 With the default Gibbs–Thomson start the 2D state must stay put; in 3D (R = 12 voxels, about as
 wide as the interface) the sphere first grows by ~4 % in radius to its diffuse equilibrium.
 """
+import numpy as np
+
 import common
 from common import Run, expect
 from pfsinter.analysis import equivalent_radius, solid_fraction, surface_mu
@@ -37,4 +39,7 @@ common.run(exe, ["-scene", "single", "-radius", 20, "-ts_max_time", 0.02,
                  "-output_interval", 100000, "-monitor_interval", 100000], out)
 mu, expected, _ = measure(out, 2)
 expect(abs(mu / expected - 1) < 0.003, f"2D: the Gibbs-Thomson start stays in equilibrium ({mu/expected-1:+.5f})")
+# Density (MODEL.md §7): a disc fills π/4 of its bounding box.
+dens = Run(out).series["density"][0]
+expect(abs(dens / (np.pi / 4) - 1) < 0.01, f"density of a disc R = 20: {dens:.4f} vs pi/4 (within 1 %)")
 common.finish()
