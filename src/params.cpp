@@ -19,6 +19,9 @@ std::vector<OptionSpec> pfsinter_option_table() {
        {"two_particle", "chain", "block_chain", "grid", "single", "embedded", "planar", "packing"}},
       {"packing", T::String, "", 0, 0, "",
        "sphere packing file (.cloud: x,y,z,r per line) for -scene packing"},
+      {"packing_neck", T::Real, "-1", -1, 1e6, "voxels",
+       "added to every scaled packing radius so touching spheres start with a GB (like the "
+       "two-particle scene's 2R - pi^2 eps/12); -1 = pi^2 eps/24"},
       {"dim", T::Int, "2", 2, 3, "", "spatial dimension of the grid"},
       {"radius", T::Real, "10", 2, 512, "voxels", "particle radius"},
       {"n_particles", T::Int, "4", 1, 4096, "", "number of discs in the chain scene"},
@@ -105,6 +108,7 @@ Params read_params(const Options& o) {
   RunParams& r = p.run;
   r.scene = o.choice("scene");
   r.packing = o.str("packing");
+  r.packing_neck = o.real("packing_neck");
   r.dim = static_cast<int>(o.integer("dim"));
   r.radius = o.real("radius");
   r.n_particles = static_cast<int>(o.integer("n_particles"));

@@ -228,10 +228,13 @@ void build_packing_scene(const Params& p, Scene* s) {
   for (const double ri : pk.r) mean_r += ri;
   mean_r /= static_cast<double>(pk.r.size());
   const double R = r.radius * m.dx, scale = R / mean_r;  // file units → length units
+  // DEM spheres barely touch: without an initial neck no cell of a contact reaches
+  // φ_aφ_b ≥ g_T and MDi finds no GB. Grow every sphere by the two-particle scene's overlap.
+  const double neck = r.packing_neck >= 0 ? r.packing_neck * m.dx : M_PI * M_PI * m.eps / 24.0;
   s->grains.assign(pk.r.size(), GrainSpec{});
   for (size_t i = 0; i < pk.r.size(); ++i) {
     for (int d = 0; d < 3; ++d) s->grains[i].centre[d] = pk.x[i][d] * scale;
-    s->grains[i].radius = pk.r[i] * scale;
+    s->grains[i].radius = pk.r[i] * scale + neck;
   }
 
   // Domain: bounding box of the grains plus half an interface, then the margin.

@@ -27,6 +27,7 @@ struct ModelParams {
 struct RunParams {
   std::string scene = "two_particle";
   std::string packing;        // .cloud file for -scene packing
+  double packing_neck = -1;   // [voxels] added to packing radii; -1 = π²ε/24
   int dim = 2;
   double radius = 10;         // particle radius [voxels]
   int n_particles = 4;        // chain length
