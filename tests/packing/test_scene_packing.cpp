@@ -24,6 +24,7 @@ Params packing_params(int n, double radius) {
   p.run.packing = packing_file(n);
   p.run.dim = 3;
   p.run.radius = radius;
+  p.run.packing_neck = 0;  // these tests compare the construction with the file's spheres
   return p;
 }
 
@@ -327,6 +328,17 @@ TEST(PackingSceneInput, ErrorsNameTheOptionOrFile) {
   q = p;
   q.run.padding = 5;
   EXPECT_NE(message(q).find("-padding"), std::string::npos) << message(q);
+}
+
+TEST(PackingNeck, DefaultGrowsEverySphereByTheTwoParticleOverlap) {
+  Params p = packing_params(51, 8);
+  const Scene bare = build_scene(p);
+  p.run.packing_neck = -1;  // the default
+  const Scene necked = build_scene(p);
+  ASSERT_EQ(bare.grains.size(), necked.grains.size());
+  const double neck = M_PI * M_PI * p.model.eps / 24.0;
+  for (size_t i = 0; i < bare.grains.size(); ++i)
+    EXPECT_NEAR(necked.grains[i].radius - bare.grains[i].radius, neck, 1e-12);
 }
 
 }  // namespace
