@@ -20,10 +20,11 @@ void cell_forces(const CellCache& cc, PetscInt cell, const FaceNeighbours& f, co
   for (int i = 0; i < na; ++i) gr[active[i]] = 0.0;
   for (int q = 0; q < f.count; ++q)
     model::face_energy_grad_add(pc, cc.phases(f.idx[q]), active, na, dx, m, gr);
-  const double mu = cc.mu[cell];
+  const model::CellSums sums = model::cell_sums(pc, n, m, cc.mu[cell]);
   for (int i = 0; i < na; ++i) {
     const int a = active[i];
-    force[i] = -m.eps * gr[a] - model::dw(pc, n, m, a) / m.eps - model::chem_force(pc, n, m, mu, a);
+    force[i] = -m.eps * gr[a] - model::dw_fast(pc, sums, m, a) / m.eps -
+               model::chem_force_fast(pc, sums, a);
   }
 }
 

@@ -80,10 +80,9 @@ PetscErrorCode simulate(int* exit_code) {
                           st.max_violation));
     PetscCall(PetscPrintf(comm,
                           "pfsinter: wall time %.2f s: fields %.2f s (%.0f %%), grain velocities "
-                          "%.2f s (%.0f %%), output %.2f s (%.0f %%); %lld rejected attempts\n",
+                          "%.2f s (%.0f %%), output %.2f s (%.0f %%)\n",
                           wall, st.time_fields, 100 * st.time_fields / wall, st.time_motion,
-                          100 * st.time_motion / wall, st.time_output, 100 * st.time_output / wall,
-                          static_cast<long long>(st.total_rejections)));
+                          100 * st.time_motion / wall, st.time_output, 100 * st.time_output / wall));
     if (out.enabled())
       PetscCall(PetscPrintf(comm, "pfsinter: output in %s (fields.xmf, timeseries.csv)\n",
                             out.dir().c_str()));

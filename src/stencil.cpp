@@ -18,7 +18,7 @@ void fill_cell_cache(const Grid& g, const Box& b, const ModelParams& m, const Pe
     for (int s = 0; s < K; ++s) p[1 + s] = uc[g.slot(s)];
     const double hs = model::h_solid(p, n);
     cc->mu[c] = model::mu_from_c(m, uc[g.conc()], hs);
-    cc->mob[c] = model::mobility(p, n, m);
+    cc->mob[c] = model::mobility(p, n, m, hs);
     if (cc->want_h)
       for (int s = 0; s < K; ++s) cc->hslot[c * K + s] = model::h(p, n, 1 + s);
   }

@@ -125,8 +125,38 @@ inline double chem_force(const double* phi, int n, const ModelParams& m, double 
   return self + (T - 2 * psa * pa * (s.s1 - pa)) - pa * (U - 2 * psa * pa);
 }
 
+// Per-cell sums that make ∂w/∂φ_a and the chemical force O(1) per phase (the RHS calls them
+// for every active phase of every interface cell). Equal to dw() and chem_force() to rounding.
+struct CellSums {
+  Sums s;
+  double T = 0, U = 0;  // Σ_b 2ψ_bφ_b(s1 − φ_b), Σ_b 2ψ_bφ_b
+  double psi_v = 0, psi_s = 0;
+};
+inline CellSums cell_sums(const double* phi, int n, const ModelParams& m, double mu) {
+  CellSums c;
+  c.s = sums(phi, n);
+  c.psi_v = psi(m, kVapour, mu);
+  c.psi_s = psi(m, 1, mu);
+  for (int b = 0; b < n; ++b) {
+    const double pb = 2.0 * (is_vapour(b) ? c.psi_v : c.psi_s) * phi[b];
+    c.T += pb * (c.s.s1 - phi[b]);
+    c.U += pb;
+  }
+  return c;
+}
+inline double dw_fast(const double* phi, const CellSums& c, const ModelParams& m, int a) {
+  const double lin = is_vapour(a) ? m.gamma_s * (c.s.s1 - phi[kVapour])
+                                  : m.gamma_s * phi[kVapour] + m.gamma_gb * (c.s.s1 - phi[kVapour] - phi[a]);
+  return 16.0 / (M_PI * M_PI) * lin + m.gamma_triple * pairs_without(c.s, phi[a]);
+}
+inline double chem_force_fast(const double* phi, const CellSums& c, int a) {
+  const double pa = phi[a], psa = is_vapour(a) ? c.psi_v : c.psi_s;
+  const double self = psa * (6 * pa - 6 * pa * pa + 2 * pairs_without(c.s, pa));
+  return self + (c.T - 2 * psa * pa * (c.s.s1 - pa)) - pa * (c.U - 2 * psa * pa);
+}
+
 // Mobility M = χ [D_vol h_S + D_s Σ_a 4φ_aφ_V + D_gb Σ_{a<b grains} 4φ_aφ_b] (option A).
-inline double mobility(const double* phi, int n, const ModelParams& m) {
+inline double mobility(const double* phi, int n, const ModelParams& m, double hs) {
   double sg = 0, sq = 0;
   for (int a = 1; a < n; ++a) {
     sg += phi[a];
@@ -134,7 +164,10 @@ inline double mobility(const double* phi, int n, const ModelParams& m) {
   }
   const double surf = 4.0 * phi[kVapour] * sg;
   const double gb = 2.0 * (sg * sg - sq);  // 4 Σ_{a<b} φ_aφ_b
-  return m.chi * (m.D_vol * h_solid(phi, n) + m.D_s * surf + m.D_gb * gb);
+  return m.chi * (m.D_vol * hs + m.D_s * surf + m.D_gb * gb);
+}
+inline double mobility(const double* phi, int n, const ModelParams& m) {
+  return mobility(phi, n, m, h_solid(phi, n));
 }
 
 // τ(φ) = Σ τ_ab φ_aφ_b / Σ φ_aφ_b over pairs of the listed phases. Where the phases do not

@@ -176,3 +176,20 @@ TEST(Profile, AnalyticWidthAndEnergy) {
   EXPECT_EQ(profile(-L - 1e-9, eps), 0.0);
   EXPECT_EQ(profile(L + 1e-9, eps), 1.0);
 }
+
+TEST(CellSums, FastTermsEqualTheReferenceFunctions) {
+  const ModelParams m = defaults();
+  std::mt19937 rng(7);
+  for (int n = 2; n <= 7; ++n)
+    for (int t = 0; t < 10; ++t) {
+      auto p = simplex_point(rng, n);
+      if (t % 3 == 0) p[n - 1] = 0.0;  // an absent phase
+      const double mu = 0.37 * t - 1.0;
+      const CellSums c = cell_sums(p.data(), n, m, mu);
+      for (int a = 0; a < n; ++a) {
+        EXPECT_NEAR(dw_fast(p.data(), c, m, a), dw(p.data(), n, m, a), 1e-13);
+        EXPECT_NEAR(chem_force_fast(p.data(), c, a), chem_force(p.data(), n, m, mu, a), 1e-13);
+      }
+      EXPECT_NEAR(mobility(p.data(), n, m, h_solid(p.data(), n)), mobility(p.data(), n, m), 0);
+    }
+}
