@@ -79,6 +79,7 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
   const double dv = g.cell_volume();
   double box = nhi[0] >= 0 ? dv : 0.0;
   for (int d = 0; d < g.dim && box > 0; ++d) box *= static_cast<double>(nhi[d] - nlo[d] + 1);
+  out->solid_amount = glob[0] * dv;
   out->solid_volume = glob[1] * dv;
   out->density = box > 0 ? out->solid_volume / box : 0.0;
   out->mu_solid_mean = glob[1] > 0 ? glob[2] / glob[1] : 0.0;

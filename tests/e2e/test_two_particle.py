@@ -22,6 +22,9 @@ neck, dist, F = s["neck"], s["centre_distance"], s["free_energy"]
 expect(np.all(np.diff(neck) > 0), f"neck grows monotonically ({neck[0]:.4f} -> {neck[-1]:.4f})")
 expect(np.all(np.diff(dist) < 0), f"centres approach ({dist[0]:.4f} -> {dist[-1]:.4f})")
 expect(np.all(np.diff(F) <= 1e-12 * abs(F[0])), f"free energy never rises ({F[0]:.5f} -> {F[-1]:.5f})")
+c0 = r.fields(0)[0]["c"].sum() * 0.1 ** 2
+expect(s["solid_amount"][0] > 0 and abs(s["solid_amount"][0] / c0 - 1) < 1e-12,
+       f"solid amount {s['solid_amount'][0]:.6f} is the sum of the stored c ({c0:.6f})")
 drift = np.max(np.abs(s["mass_drift"]))
 expect(drift <= 1e-6, f"relative drift of the solid amount {drift:.2e} <= 1e-6")
 worst = (0.0, 0.0, 1.0)

@@ -5,6 +5,7 @@
 #include <random>
 #include <vector>
 
+#include "pfsinter/diagnostics.hpp"
 #include "pfsinter/projection.hpp"
 #include "pfsinter/rhs.hpp"
 #include "pfsinter/scene.hpp"
@@ -249,4 +250,16 @@ TEST_F(DmdaTest, StableStepIsLimitedByTripleJunctionDiffusion) {
   ASSERT_EQ(stable_step(g, m, Ul, 1.0, 1e-6, &w, &capped), 0);
   EXPECT_EQ(capped.limit, "max_dt");
   EXPECT_EQ(capped.dt, 1e-6);
+}
+
+TEST_F(DmdaTest, DiagnosticsSumTheStoredSolidAmountAndFindTheBoundingBox) {
+  Diagnostics d;
+  ASSERT_EQ(compute_diagnostics(g, scene, m, Ul, &w, &d), 0);
+  PetscScalar csum;
+  VecStrideSum(U, g.conc(), &csum);
+  EXPECT_GT(d.solid_amount, 0.0);
+  EXPECT_NEAR(d.solid_amount, csum * g.cell_volume(), 1e-12 * d.solid_amount);
+  EXPECT_GT(d.solid_volume, 0.0);
+  EXPECT_GT(d.density, 0.3);
+  EXPECT_LT(d.density, 1.0);
 }
