@@ -36,6 +36,7 @@ add_library(pfsinter_lib
   src/diagnostics.cpp
   src/output.cpp
   src/stepper.cpp
+  src/checkpoint.cpp
   src/imex.cpp
   src/run.cpp
 )

@@ -174,20 +174,54 @@ void Output::write_xdmf(const Grid& g) const {
   write_file_atomic(dir_ + "/fields.xmf", o.str());
 }
 
-void Output::write_series(const SeriesRow& row) {
+void Output::write_series(const SeriesRow& r) {
   if (dir_.empty()) return;
-  rows_.push_back(row);
-  if (rank_ != 0) return;
   std::ostringstream o;
   o.precision(17);
-  o << "step,time,dt,dt_limit,solid_amount,mass_drift,neck,centre_distance,free_energy,strain,"
-       "rigid_strain,max_speed,rrmse_x,rrmse_y,rrmse_z,limited_steps,density\n";
-  for (const auto& r : rows_)
-    o << r.step << "," << r.time << "," << r.dt << "," << r.limit << "," << r.solid_amount << ","
-      << r.mass_drift << "," << r.neck << "," << r.centre_distance << "," << r.free_energy << ","
-      << r.strain << "," << r.rigid_strain << "," << r.max_speed << "," << r.rrmse[0] << ","
-      << r.rrmse[1] << "," << r.rrmse[2] << "," << r.limited_steps << "," << r.density << "\n";
-  write_file_atomic(dir_ + "/timeseries.csv", o.str());
+  o << r.step << "," << r.time << "," << r.dt << "," << r.limit << "," << r.solid_amount << ","
+    << r.mass_drift << "," << r.neck << "," << r.centre_distance << "," << r.free_energy << ","
+    << r.strain << "," << r.rigid_strain << "," << r.max_speed << "," << r.rrmse[0] << ","
+    << r.rrmse[1] << "," << r.rrmse[2] << "," << r.limited_steps << "," << r.density << "\n";
+  series_text_ += o.str();
+  if (rank_ != 0) return;
+  write_file_atomic(dir_ + "/timeseries.csv",
+                    "step,time,dt,dt_limit,solid_amount,mass_drift,neck,centre_distance,free_energy,"
+                    "strain,rigid_strain,max_speed,rrmse_x,rrmse_y,rrmse_z,limited_steps,density\n" +
+                        series_text_);
+}
+
+std::string Output::save_state() const {
+  std::ostringstream o;
+  o.precision(17);
+  o << "frames " << frames_.size() << "\n";
+  for (const auto& f : frames_) o << f.first << " " << f.second << "\n";
+  o << "series " << series_text_.size() << "\n" << series_text_;
+  o << "grains " << grain_text_.size() << "\n" << grain_text_;
+  return o.str();
+}
+
+void Output::load_state(std::istream& in, const std::string& file) {
+  auto block = [&](const char* key, std::string* text) {
+    std::string k;
+    size_t n = 0;
+    if (!(in >> k >> n) || k != key) throw InputError("checkpoint " + file + ": no '" + key + "' block");
+    in.get();
+    text->assign(n, '\0');
+    if (n && !in.read(&(*text)[0], static_cast<std::streamsize>(n)))
+      throw InputError("checkpoint " + file + ": '" + key + "' block truncated");
+  };
+  std::string k;
+  size_t nf = 0;
+  if (!(in >> k >> nf) || k != "frames") throw InputError("checkpoint " + file + ": no 'frames' block");
+  frames_.clear();
+  for (size_t i = 0; i < nf; ++i) {
+    double t;
+    std::string name;
+    if (!(in >> t >> name)) throw InputError("checkpoint " + file + ": 'frames' block truncated");
+    frames_.emplace_back(t, name);
+  }
+  block("series", &series_text_);
+  block("grains", &grain_text_);
 }
 
 void Output::write_grains(const std::vector<GrainRow>& rows) {

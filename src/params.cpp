@@ -39,6 +39,10 @@ std::vector<OptionSpec> pfsinter_option_table() {
        "factor on the Gibbs-Thomson start (to test relaxation from off-equilibrium)"},
       {"output", T::String, "", 0, 0, "", "output directory (created); empty = no output"},
       {"output_interval", T::Int, "100", 1, 1e9, "steps", "steps between field outputs"},
+      {"checkpoint_interval", T::Int, "0", 0, 1e9, "steps",
+       "steps between checkpoints (OUTPUT/checkpoint_<step>/, the newest kept); 0 = none"},
+      {"restart", T::String, "", 0, 0, "",
+       "continue from a checkpoint directory, or from an output directory's newest checkpoint"},
       {"monitor_interval", T::Int, "100", 1, 1e9, "steps", "steps between progress lines"},
       {"dt_factor", T::Real, "1", 1e-6, 100, "",
        "time step as a fraction of the computed explicit stable step"},
@@ -123,6 +127,10 @@ Params read_params(const Options& o) {
   r.output = o.str("output");
   r.output_interval = static_cast<int>(o.integer("output_interval"));
   r.monitor_interval = static_cast<int>(o.integer("monitor_interval"));
+  r.checkpoint_interval = static_cast<int>(o.integer("checkpoint_interval"));
+  r.restart = o.str("restart");
+  if (r.checkpoint_interval > 0 && r.output.empty())
+    throw InputError("option -checkpoint_interval needs -output (checkpoints live in the output directory)");
   r.dt_factor = o.real("dt_factor");
   r.ts_max_dt = o.real("ts_max_dt");
   r.imex_diffusion_factor = o.real("imex_diffusion_factor");

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <iostream>
 
+#include "pfsinter/checkpoint.hpp"
 #include "pfsinter/params.hpp"
 #include "pfsinter/scene.hpp"
 #include "pfsinter/stepper.hpp"
@@ -55,6 +56,16 @@ PetscErrorCode simulate(int* exit_code) {
   Output out;
   out.open(comm, p.run.output, grid);
   st.output = &out;
+  if (!p.run.restart.empty()) {
+    PetscInt step;
+    double t;
+    PetscCall(checkpoint_read(p.run.restart, &st, U, &step, &t));
+    PetscCall(TSSetTime(st.ts, t));
+    PetscCall(TSSetStepNumber(st.ts, step));
+    st.restarted = true;
+    PetscCall(PetscPrintf(comm, "pfsinter: restarted from %s at step %lld, t = %.6g\n",
+                          p.run.restart.c_str(), static_cast<long long>(step), t));
+  }
   PetscCall(PetscPrintf(comm,
                         "pfsinter: scene %s, %dD grid %lld x %lld x %lld, %d slots, %zu grains, "
                         "end time %g\n",

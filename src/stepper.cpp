@@ -4,6 +4,7 @@
 
 #include <cstring>
 
+#include "pfsinter/checkpoint.hpp"
 #include "pfsinter/gb_integrals.hpp"
 #include "pfsinter/imex.hpp"
 #include "pfsinter/options.hpp"
@@ -330,6 +331,8 @@ PetscErrorCode post_step(TS ts) {
   const bool at_end = t >= s->t_end * (1 - 1e-12);
   try {
     PetscCall(stepper_record(s, U, step, t, at_end));
+    if (s->run.checkpoint_interval > 0 && step % s->run.checkpoint_interval == 0)
+      PetscCall(checkpoint_write(s, U, step, t));
   } catch (const std::exception& e) {
     s->failure = e.what();
     PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
@@ -537,7 +540,7 @@ PetscErrorCode stepper_solve(Stepper* s, Vec U) {
   PetscFunctionBeginUser;
   PetscCall(TSSetSolution(s->ts, U));
   s->wall_start = MPI_Wtime();
-  PetscCall(stepper_record(s, U, 0, 0.0, true));
+  if (!s->restarted) PetscCall(stepper_record(s, U, 0, 0.0, true));
   PetscCall(TSSolve(s->ts, U));
   // The run may also stop on -ts_max_steps: record the final state once.
   PetscInt step;

@@ -1,6 +1,7 @@
 #include "pfsinter/velocity.hpp"
 
 #include <cmath>
+#include <sstream>
 
 #include "pfsinter/gb_integrals.hpp"
 #include "pfsinter/model.hpp"
@@ -52,6 +53,45 @@ PetscErrorCode GrainMotion::init(const Grid& g, const Scene& s, Vec U) {
 PetscErrorCode GrainMotion::refresh_table(const Grid& g, Vec U) {
   PetscFunctionBeginUser;
   PetscCall(grain_table_update(g, U, &table_));
+  PetscFunctionReturn(0);
+}
+
+std::string GrainMotion::save_state() const {
+  std::ostringstream o;
+  o.precision(17);
+  o << "grain_table " << table_.grains.size() << "\n";
+  for (size_t i = 0; i < table_.grains.size(); ++i) {
+    const Grain& g = table_.grains[i];
+    o << g.id << " " << g.slot << " " << g.mass << " " << g.component;
+    for (int d = 0; d < 3; ++d) o << " " << g.x[d];
+    for (int d = 0; d < 3; ++d) o << " " << field_.velocity[i][d];
+    for (int d = 0; d < 3; ++d) o << " " << total_u_[i][d];
+    o << "\n";
+  }
+  return o.str();
+}
+
+PetscErrorCode GrainMotion::load_state(std::istream& in, const std::string& file, const Grid& g) {
+  PetscFunctionBeginUser;
+  std::string key;
+  size_t n = 0;
+  if (!(in >> key >> n) || key != "grain_table")
+    throw InputError("checkpoint " + file + ": no 'grain_table' block");
+  if (n != table_.grains.size())
+    throw InputError("checkpoint " + file + ": " + std::to_string(n) + " grains, this scene has " +
+                     std::to_string(table_.grains.size()));
+  for (size_t i = 0; i < n; ++i) {
+    Grain& gr = table_.grains[i];
+    if (!(in >> gr.id >> gr.slot >> gr.mass >> gr.component) || gr.id != static_cast<PetscInt>(i) ||
+        gr.slot < 0 || gr.slot >= g.K)
+      throw InputError("checkpoint " + file + ": grain record " + std::to_string(i) + " is malformed");
+    for (int d = 0; d < 3; ++d) in >> gr.x[d];
+    for (int d = 0; d < 3; ++d) in >> field_.velocity[i][d];
+    for (int d = 0; d < 3; ++d) in >> total_u_[i][d];
+    if (!in) throw InputError("checkpoint " + file + ": grain record " + std::to_string(i) + " is truncated");
+    gr.v = field_.velocity[i];
+  }
+  PetscCall(advection_owner_map(g, table_, &field_));
   PetscFunctionReturn(0);
 }
 

@@ -4,6 +4,7 @@
 #include <petscvec.h>
 
 #include <array>
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,9 @@ class Output {
   void write_series(const SeriesRow& row);
   // grains.csv: one row per grain and output.
   void write_grains(const std::vector<GrainRow>& rows);
+  // What a restart needs to continue the files exactly (checkpoint.hpp).
+  std::string save_state() const;
+  void load_state(std::istream& in, const std::string& file);
 
  private:
   void write_xdmf(const Grid& g) const;
@@ -57,8 +61,8 @@ class Output {
   std::string dir_;
   std::vector<std::pair<double, std::string>> frames_;  // (time, file name)
   std::vector<std::string> field_names_;
-  std::vector<SeriesRow> rows_;
-  std::string grain_text_;
+  std::string series_text_;  // timeseries.csv rows so far
+  std::string grain_text_;   // grains.csv rows so far
 };
 
 }  // namespace pfs

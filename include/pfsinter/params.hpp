@@ -40,6 +40,8 @@ struct RunParams {
   std::string output;         // directory ("" = no output)
   int output_interval = 100;  // steps between outputs
   int monitor_interval = 100; // steps between log lines
+  int checkpoint_interval = 0; // steps between checkpoints (0: none)
+  std::string restart;        // checkpoint (or output) directory to continue from
   double dt_factor = 1.0;     // fraction of the computed stable step
   double ts_max_dt = 1e300;   // user cap on the step
   double imex_diffusion_factor = 0;  // IMEX: cap at this multiple of the diffusion limit (0: none)

@@ -64,6 +64,7 @@ struct Stepper {
   double time_fields = 0;          // right-hand side, IFunction and Jacobian evaluations
   double time_motion = 0;          // velocity updates (grain table, contacts, LSQR / fit)
   double time_output = 0;          // diagnostics and files
+  bool restarted = false;          // continued from a checkpoint: t = 0 is not recorded again
 };
 
 // Creates the TS on the grid's DMDA, applies -ts_* options (default: forward Euler with the

@@ -5,6 +5,7 @@
 //   MDi     per-boundary vacancy absorption → displacement jumps Δu_ab → C u = Δu → v = u/Δt
 //   imposed a constant velocity for every grain (-test_velocity; tests of the advection)
 #pragma once
+#include <istream>
 #include <memory>
 #include <string>
 #include <utility>
@@ -53,6 +54,10 @@ class GrainMotion {
   // Accumulates the rigid displacement of the step just taken.
   void advance(double dt);
   PetscErrorCode refresh_table(const Grid& g, Vec U);  // masses and barycentres only
+
+  // What a restart needs: per grain slot, mass, barycentre, velocity, accumulated displacement.
+  std::string save_state() const;
+  PetscErrorCode load_state(std::istream& in, const std::string& file, const Grid& g);
 
   const GrainTable& table() const { return table_; }
   const AdvectionField& field() const { return field_; }

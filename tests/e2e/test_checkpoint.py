@@ -1,0 +1,75 @@
+"""Checkpoint/restart: a run killed with SIGKILL and restarted from its last checkpoint ends
+bit-identical to the uninterrupted run (time series, grain table, final fields); a checkpoint
+for another grid, a truncated or missing one give a one-line error naming -restart."""
+import glob
+import os
+import shutil
+import signal
+import subprocess
+import time
+
+import h5py
+import numpy as np
+
+import common
+from common import expect
+
+exe, scratch = common.args()
+opts = ["-model", "mdi", "-ts_max_time", 0.05, "-output_interval", 200, "-checkpoint_interval", 500,
+        "-monitor_interval", 100000]
+a, b = f"{scratch}/whole", f"{scratch}/killed"
+common.run(exe, opts, a)
+
+shutil.rmtree(b, ignore_errors=True)
+p = subprocess.Popen([exe] + [str(o) for o in opts] + ["-output", b], stdout=subprocess.DEVNULL,
+                     stderr=subprocess.DEVNULL)
+killed_at = None
+deadline = time.time() + 120
+while time.time() < deadline and p.poll() is None:
+    try:
+        with open(os.path.join(b, "checkpoint.latest")) as f:
+            name = f.read().strip()
+        if name >= "checkpoint_00001000":
+            p.send_signal(signal.SIGKILL)
+            killed_at = name
+            break
+    except FileNotFoundError:
+        pass
+    time.sleep(0.005)
+p.wait()
+expect(killed_at is not None and p.returncode == -signal.SIGKILL,
+       f"run killed with SIGKILL after {killed_at} (exit {p.returncode})")
+expect(not glob.glob(os.path.join(b, "*.tmp")), "no half-written file left under its final name")
+r = common.run(exe, opts + ["-output", b, "-restart", b])
+expect("restarted from" in r.stdout, "the run continued from the checkpoint")
+
+
+def same_text(name):
+    with open(os.path.join(a, name)) as fa, open(os.path.join(b, name)) as fb:
+        return fa.read() == fb.read()
+
+
+expect(same_text("timeseries.csv"), "timeseries.csv identical to the uninterrupted run")
+expect(same_text("grains.csv"), "grains.csv identical")
+expect(same_text("fields.xmf"), "fields.xmf identical")
+last = sorted(glob.glob(os.path.join(a, "fields_*.h5")))[-1]
+with h5py.File(last) as fa, h5py.File(os.path.join(b, os.path.basename(last))) as fb:
+    same = all(np.array_equal(fa[k][()], fb[k][()]) for k in fa.keys())
+expect(same, f"final fields {os.path.basename(last)} bit-identical")
+
+bad = [(["-restart", b, "-radius", 12], "slots" ),
+       (["-restart", f"{scratch}/nowhere"], "nowhere")]
+ck = os.path.join(b, open(os.path.join(b, "checkpoint.latest")).read().strip())
+trunc = f"{scratch}/truncated"
+shutil.rmtree(trunc, ignore_errors=True)
+shutil.copytree(ck, trunc)
+with open(os.path.join(trunc, "meta.txt"), "r+") as f:
+    f.truncate(200)
+bad.append((["-restart", trunc], "truncated"))
+for extra, word in bad:
+    out = f"{scratch}/bad_{word}"
+    q = common.run(exe, opts + extra + ["-output", out], None, check=False)
+    err = [ln for ln in q.stderr.splitlines() if ln.strip()]
+    expect(q.returncode == 1 and len(err) == 1 and "-restart" in err[0],
+           f"{' '.join(map(str, extra))}: exit {q.returncode}, {err}")
+common.finish()
