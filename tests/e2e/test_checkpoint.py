@@ -39,7 +39,18 @@ while time.time() < deadline and p.poll() is None:
 p.wait()
 expect(killed_at is not None and p.returncode == -signal.SIGKILL,
        f"run killed with SIGKILL after {killed_at} (exit {p.returncode})")
-expect(not glob.glob(os.path.join(b, "*.tmp")), "no half-written file left under its final name")
+# A kill may land inside a write: then only a *.tmp file is partial, never a final name.
+complete = True
+for fn in glob.glob(os.path.join(b, "fields_*.h5")):
+    try:
+        with h5py.File(fn) as f:
+            complete = complete and "phi_vapour" in f
+    except OSError:
+        complete = False
+with open(os.path.join(b, "timeseries.csv")) as f:
+    text = f.read()
+complete = complete and text.endswith("\n") and all(ln.count(",") == 16 for ln in text.splitlines())
+expect(complete, "every file under its final name is complete after the kill")
 r = common.run(exe, opts + ["-output", b, "-restart", b])
 expect("restarted from" in r.stdout, "the run continued from the checkpoint")
 
