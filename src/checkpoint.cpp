@@ -65,11 +65,18 @@ PetscErrorCode checkpoint_write(Stepper* s, Vec U, PetscInt step, double t) {
   }
   PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm));
   if (!ok) throw InputError("cannot create the checkpoint directory " + tmp);
-  PetscViewer v;
-  PetscCall(PetscViewerHDF5Open(comm, (tmp + "/state.h5").c_str(), FILE_MODE_WRITE, &v));
-  PetscCall(PetscObjectSetName((PetscObject)U, "state"));
-  PetscCall(VecView(U, v));
-  PetscCall(PetscViewerDestroy(&v));
+  PetscInt nglob;
+  PetscCall(VecGetSize(U, &nglob));
+  require_space(comm, out, final_dir, 8.0 * nglob * 1.05 + 65536.0);
+  quiet_write(comm, final_dir, tmp + "/state.h5", [&]() -> PetscErrorCode {
+    PetscFunctionBeginUser;
+    PetscViewer v;
+    PetscCall(PetscViewerHDF5Open(comm, (tmp + "/state.h5").c_str(), FILE_MODE_WRITE, &v));
+    PetscCall(PetscObjectSetName((PetscObject)U, "state"));
+    PetscCall(VecView(U, v));
+    PetscCall(PetscViewerDestroy(&v));
+    PetscFunctionReturn(0);
+  });
   if (rank == 0) {
     std::string meta = stepper_state(*s, step, t);
     if (s->motion) meta += s->motion->save_state();

@@ -1,7 +1,9 @@
 #include "pfsinter/output.hpp"
 
+#include <hdf5.h>
 #include <petscviewerhdf5.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -84,17 +86,86 @@ void Output::open(MPI_Comm comm, const std::string& dir, const Grid& g) {
   field_names_.push_back("c");
 }
 
+void require_space(MPI_Comm comm, const std::string& dir, const std::string& target, double bytes) {
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  double avail = 0;
+  if (rank == 0) {
+    struct statvfs st;
+    avail = statvfs(dir.c_str(), &st) == 0 ? static_cast<double>(st.f_bavail) * st.f_frsize : 1e300;
+  }
+  MPI_Bcast(&avail, 1, MPI_DOUBLE, 0, comm);
+  if (avail < bytes) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, " (disk full: %.0f bytes free, about %.0f needed); the files "
+                  "already written are complete", avail, bytes);
+    throw InputError("cannot write " + target + buf);
+  }
+}
+
+void quiet_write(MPI_Comm comm, const std::string& target, const std::string& partial,
+                 const std::function<PetscErrorCode()>& write) {
+  H5E_auto2_t old_func = nullptr;
+  void* old_data = nullptr;
+  H5Eget_auto2(H5E_DEFAULT, &old_func, &old_data);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);
+  const PetscErrorCode ierr = write();
+  PetscPopErrorHandler();
+  H5Eset_auto2(H5E_DEFAULT, old_func, old_data);
+  int bad = ierr != 0, any = 0;
+  MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, comm);
+  if (!any) return;
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  if (rank == 0) std::remove(partial.c_str());
+  throw InputError("cannot write " + target + " (disk full or the device failed); the files "
+                   "already written are complete");
+}
+
 PetscErrorCode Output::write_fields(const Grid& g, const ModelParams& m, PetscInt step, double t,
                                     Vec U) {
   PetscFunctionBeginUser;
   if (dir_.empty()) PetscFunctionReturn(0);
   const std::string name = step_name(step), path = dir_ + "/" + name, tmp = path + ".tmp";
+  // HDF5 cannot be trusted to fail cleanly on a full disk (a file left open crashes
+  // MPI_Finalize), so check the space first; quiet_write catches the rest.
+  const double cells = static_cast<double>(g.N[0]) * g.N[1] * g.N[2];
+  require_space(comm_, dir_, path, 8.0 * cells * field_names_.size() * 1.05 + 65536.0);
+  quiet_write(comm_, path, tmp, [&] { return write_fields_hdf5(g, m, t, U, tmp); });
+  int ok = 1;
+  if (rank_ == 0 && std::rename(tmp.c_str(), path.c_str()) != 0) ok = 0;
+  PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm_));
+  if (!ok) throw InputError("cannot rename '" + tmp + "' into place");
+  frames_.emplace_back(t, name);
+  if (rank_ == 0) write_xdmf(g);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Output::write_fields_hdf5(const Grid& g, const ModelParams& m, double t, Vec U,
+                                         const std::string& tmp) {
+  PetscFunctionBeginUser;
   DM da1;
   Vec f;
   PetscCall(DMDACreateCompatibleDMDA(g.da, 1, &da1));
   PetscCall(DMCreateGlobalVector(da1, &f));
   PetscViewer v;
   PetscCall(PetscViewerHDF5Open(comm_, tmp.c_str(), FILE_MODE_WRITE, &v));
+  // The file is closed on every path: an HDF5 file left open after a failed write (disk
+  // full) makes MPI_Finalize crash when HDF5 tries to flush it there.
+  PetscErrorCode ierr = write_field_datasets(g, m, t, U, f, v);
+  const PetscErrorCode close = PetscViewerDestroy(&v);
+  PetscCall(VecDestroy(&f));
+  PetscCall(DMDestroy(&da1));
+  PetscCall(ierr);
+  PetscCall(close);
+  PetscCallMPI(MPI_Barrier(comm_));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode Output::write_field_datasets(const Grid& g, const ModelParams& m, double t, Vec U,
+                                            Vec f, PetscViewer v) {
+  PetscFunctionBeginUser;
   const int K = g.K, n = K + 1, dof = g.dof();
   PetscInt nloc;
   PetscCall(VecGetLocalSize(f, &nloc));
@@ -123,16 +194,6 @@ PetscErrorCode Output::write_fields(const Grid& g, const ModelParams& m, PetscIn
     PetscCall(VecView(f, v));
   }
   PetscCall(PetscViewerHDF5WriteAttribute(v, nullptr, "time", PETSC_DOUBLE, &t));
-  PetscCall(PetscViewerDestroy(&v));
-  PetscCall(VecDestroy(&f));
-  PetscCall(DMDestroy(&da1));
-  PetscCallMPI(MPI_Barrier(comm_));
-  int ok = 1;
-  if (rank_ == 0 && std::rename(tmp.c_str(), path.c_str()) != 0) ok = 0;
-  PetscCallMPI(MPI_Bcast(&ok, 1, MPI_INT, 0, comm_));
-  if (!ok) throw InputError("cannot rename '" + tmp + "' into place");
-  frames_.emplace_back(t, name);
-  if (rank_ == 0) write_xdmf(g);
   PetscFunctionReturn(0);
 }
 

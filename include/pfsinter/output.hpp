@@ -2,8 +2,10 @@
 // into place, so a crash never leaves a half-written file under its final name.
 #pragma once
 #include <petscvec.h>
+#include <petscviewer.h>
 
 #include <array>
+#include <functional>
 #include <istream>
 #include <string>
 #include <vector>
@@ -36,6 +38,15 @@ struct GrainRow {
 // Writes `text` to path atomically (rank-local; call on one rank).
 void write_file_atomic(const std::string& path, const std::string& text);
 
+// Throws InputError naming `target` when the file system of `dir` has less than `bytes` free.
+void require_space(MPI_Comm comm, const std::string& dir, const std::string& target, double bytes);
+
+// Runs a collective write with PETSc's and HDF5's error printing silenced; when it fails on
+// any rank (disk full, device gone), removes `partial` and throws one InputError naming
+// `target`, instead of a page of traces.
+void quiet_write(MPI_Comm comm, const std::string& target, const std::string& partial,
+                 const std::function<PetscErrorCode()>& write);
+
 class Output {
  public:
   // Creates the directory (throws InputError when it cannot be created or written).
@@ -46,6 +57,10 @@ class Output {
   // fields_<step>.h5 with phi_<s>, phi_vapour, mu, c as separate datasets; then the XDMF
   // time series (fields.xmf) is rewritten.
   PetscErrorCode write_fields(const Grid& g, const ModelParams& m, PetscInt step, double t, Vec U);
+  PetscErrorCode write_fields_hdf5(const Grid& g, const ModelParams& m, double t, Vec U,
+                                   const std::string& tmp);
+  PetscErrorCode write_field_datasets(const Grid& g, const ModelParams& m, double t, Vec U, Vec f,
+                                      PetscViewer v);
   // timeseries.csv, rewritten with all rows so far.
   void write_series(const SeriesRow& row);
   // grains.csv: one row per grain and output.
