@@ -5,7 +5,14 @@ import common
 from common import expect
 
 exe, scratch = common.args()
+with open(f"{scratch}/empty.cloud", "w") as f:
+    f.write("# x,y,z,r\n")
+with open(f"{scratch}/truncated.cloud", "w") as f:
+    f.write("# x,y,z,r\n1,2,3,1\n4,5,")
 cases = [
+    (["-scene", "packing", "-packing", f"{scratch}/empty.cloud"], "empty.cloud"),
+    (["-scene", "packing", "-packing", f"{scratch}/truncated.cloud"], "truncated.cloud:3"),
+    (["-scene", "packing", "-packing", f"{scratch}/none.cloud"], "none.cloud"),
     (["-scene", "triangle"], "-scene"),
     (["-radius", "-4"], "-radius"),
     (["-radius", "ten"], "-radius"),
