@@ -20,7 +20,7 @@ void cell_forces(const CellCache& cc, PetscInt cell, const FaceNeighbours& f, co
   for (int i = 0; i < na; ++i) gr[active[i]] = 0.0;
   for (int q = 0; q < f.count; ++q)
     model::face_energy_grad_add(pc, cc.phases(f.idx[q]), active, na, dx, m, gr);
-  const model::CellSums sums = model::cell_sums(pc, n, m, cc.mu[cell]);
+  const model::CellSums sums = model::cell_sums_listed(pc, active, na, m, cc.mu[cell]);
   for (int i = 0; i < na; ++i) {
     const int a = active[i];
     force[i] = -m.eps * gr[a] - model::dw_fast(pc, sums, m, a) / m.eps -
@@ -35,7 +35,14 @@ void advect_cell(const Grid& g, const Box& b, const Stencil& st, const Advection
                  const CellCache& cc, PetscInt c, const int* active, int na, PetscInt i,
                  PetscInt j, PetscInt k, double* a_s) {
   const int K = g.K, n = K + 1;
-  for (int s = 0; s < K; ++s) a_s[s] = advective_divergence(g, b, st, adv, s, &cc.phase[1 + s], n, i, j, k);
+  // A slot zero at the cell and its face neighbours has zero face values (the limiters vanish
+  // at a zero slope), so only the active slots are computed.
+  for (int s = 0; s < K; ++s) a_s[s] = 0.0;
+  for (int q = 0; q < na; ++q)
+    if (!model::is_vapour(active[q])) {
+      const int s = active[q] - 1;
+      a_s[s] = advective_divergence(g, b, st, adv, s, &cc.phase[1 + s], n, i, j, k);
+    }
   (void)c;
   bool vapour_active = false;
   double mean = 0;
@@ -95,8 +102,12 @@ PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F
           advect_cell(g, b, st, *adv, cc, c, active.data(), na, i, j, k, adv_phi.data());
           for (int s = 0; s < K; ++s) out[g.slot(s)] -= adv_phi[s];
           // The solid moves with its grains: J = Σ h_s v_s (the excess form, MODEL.md §3).
-          for (int s = 0; s < K; ++s)
-            out[g.conc()] -= advective_divergence(g, b, st, *adv, s, &cc.hslot[s], K, i, j, k);
+          // h_s is zero wherever φ_s is: the same active slots.
+          for (int q = 0; q < na; ++q)
+            if (!model::is_vapour(active[q])) {
+              const int s = active[q] - 1;
+              out[g.conc()] -= advective_divergence(g, b, st, *adv, s, &cc.hslot[s], K, i, j, k);
+            }
         }
       }
   PetscCall(VecRestoreArrayRead(Uloc, &u));
@@ -104,23 +115,43 @@ PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F
   PetscFunctionReturn(0);
 }
 
+// Gathers the listed phases of one cell into a compact vector (vapour always at 0, so that
+// the model's pair rules still apply): zero phases add nothing to w, ψ or a face's energy.
+static int compact(const double* p, const int* list, int nl, double* out) {
+  int nc = 1;
+  out[0] = p[model::kVapour];
+  for (int i = 0; i < nl; ++i)
+    if (!model::is_vapour(list[i])) out[nc++] = p[list[i]];
+  return nc;
+}
+
 void local_energies(const Grid& g, const Box& b, const ModelParams& m, const CellCache& cc,
                     double* grand_potential, double* free_energy) {
   const Stencil st(g, b);
   const int n = cc.n;
+  std::vector<int> list(n);
+  std::vector<double> pc(n), pn(n);
   double grad_e = 0, bulk_w = 0, bulk_psi = 0, bulk_f = 0;
   for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
     for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
       for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
         const PetscInt c = b.gindex(i, j, k), ijk[3] = {i, j, k};
-        const double* pc = cc.phases(c);
-        // Each face once: the one towards +x, +y, +z.
+        const double* p = cc.phases(c);
+        // Each face once: the one towards +x, +y, +z, over the phases non-zero on either side.
         for (int d = 0; d < g.dim; ++d)
-          if (ijk[d] < g.N[d] - 1)
-            grad_e += model::face_energy(pc, cc.phases(c + st.stride(d)), n, g.dx, m);
-        bulk_w += model::w(pc, n, m);
+          if (ijk[d] < g.N[d] - 1) {
+            const PetscInt two[2] = {c, c + st.stride(d)};
+            const int nl = phases_in_masks(cc, two, 2, list.data());
+            if (nl < 2) continue;  // one phase on both sides: no gradient energy
+            const int nc = compact(p, list.data(), nl, pc.data());
+            compact(cc.phases(two[1]), list.data(), nl, pn.data());
+            grad_e += model::face_energy(pc.data(), pn.data(), nc, g.dx, m);
+          }
+        const int nl = nonzero_phases(cc, c, list.data());
+        const int nc = compact(p, list.data(), nl, pc.data());
+        bulk_w += model::w(pc.data(), nc, m);
         const double mu = cc.mu[c];
-        for (int a = 0; a < n; ++a) bulk_psi += model::h(pc, n, a) * model::psi(m, a, mu);
+        for (int a = 0; a < nc; ++a) bulk_psi += model::h(pc.data(), nc, a) * model::psi(m, a, mu);
         bulk_f += 0.5 * m.chi * mu * mu;
       }
   const double dv = g.cell_volume();

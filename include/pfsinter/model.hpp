@@ -144,6 +144,28 @@ inline CellSums cell_sums(const double* phi, int n, const ModelParams& m, double
   }
   return c;
 }
+// The same sums over the listed phases only: equal to cell_sums when every phase that is
+// non-zero at the cell is listed (the zero ones add exactly nothing).
+inline CellSums cell_sums_listed(const double* phi, const int* list, int nl, const ModelParams& m,
+                                 double mu) {
+  CellSums c;
+  double sq = 0;
+  for (int i = 0; i < nl; ++i) {
+    const double p = phi[list[i]];
+    c.s.s1 += p;
+    sq += p * p;
+  }
+  c.s.s2 = 0.5 * (c.s.s1 * c.s.s1 - sq);
+  c.psi_v = psi(m, kVapour, mu);
+  c.psi_s = psi(m, 1, mu);
+  for (int i = 0; i < nl; ++i) {
+    const int b = list[i];
+    const double pb = 2.0 * (is_vapour(b) ? c.psi_v : c.psi_s) * phi[b];
+    c.T += pb * (c.s.s1 - phi[b]);
+    c.U += pb;
+  }
+  return c;
+}
 inline double dw_fast(const double* phi, const CellSums& c, const ModelParams& m, int a) {
   const double lin = is_vapour(a) ? m.gamma_s * (c.s.s1 - phi[kVapour])
                                   : m.gamma_s * phi[kVapour] + m.gamma_gb * (c.s.s1 - phi[kVapour] - phi[a]);
@@ -156,15 +178,19 @@ inline double chem_force_fast(const double* phi, const CellSums& c, int a) {
 }
 
 // Mobility M = χ [D_vol h_S + D_s Σ_a 4φ_aφ_V + D_gb Σ_{a<b grains} 4φ_aφ_b] (option A).
+// From φ_V, the grains' Σφ (sg) and Σφ² (sq), and h_S.
+inline double mobility_from_sums(const ModelParams& m, double phi_v, double sg, double sq, double hs) {
+  const double surf = 4.0 * phi_v * sg;
+  const double gb = 2.0 * (sg * sg - sq);  // 4 Σ_{a<b} φ_aφ_b
+  return m.chi * (m.D_vol * hs + m.D_s * surf + m.D_gb * gb);
+}
 inline double mobility(const double* phi, int n, const ModelParams& m, double hs) {
   double sg = 0, sq = 0;
   for (int a = 1; a < n; ++a) {
     sg += phi[a];
     sq += phi[a] * phi[a];
   }
-  const double surf = 4.0 * phi[kVapour] * sg;
-  const double gb = 2.0 * (sg * sg - sq);  // 4 Σ_{a<b} φ_aφ_b
-  return m.chi * (m.D_vol * hs + m.D_s * surf + m.D_gb * gb);
+  return mobility_from_sums(m, phi[kVapour], sg, sq, hs);
 }
 inline double mobility(const double* phi, int n, const ModelParams& m) {
   return mobility(phi, n, m, h_solid(phi, n));

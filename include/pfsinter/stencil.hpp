@@ -1,6 +1,7 @@
 // Face neighbours of a cell on the ghosted local array, in one loop for 2D and 3D.
 // Faces at the domain boundary do not exist: that is the zero-flux condition.
 #pragma once
+#include <cstdint>
 #include <vector>
 
 #include "pfsinter/grid.hpp"
@@ -44,22 +45,34 @@ class Stencil {
   PetscInt stride_[3];
 };
 
-// Per ghosted cell: the full phase vector (vapour first), μ and the mobility M.
+// Per ghosted cell: the full phase vector (vapour first), μ, the mobility M and a bit mask of
+// the non-zero phases, so that the per-cell work follows the phases present, not K.
 struct CellCache {
   int n = 0;                  // phases per cell, K+1
+  int words = 1;              // 64-bit words per mask
   std::vector<double> phase;  // [cell*n + a]
   std::vector<double> mu, mob;
+  std::vector<std::uint64_t> mask;  // [cell*words + w]: bit a of word a/64 set iff φ_a > 0
   bool want_h = false;        // also fill h_s per slot (the advected solid, MODEL.md §3)
   std::vector<double> hslot;  // [cell*(n-1) + s]
-  const double* phases(PetscInt cell) const { return &phase[cell * n]; }
+  const double* phases(PetscInt cell) const { return &phase[static_cast<size_t>(cell) * n]; }
+  const std::uint64_t* bits(PetscInt cell) const { return &mask[static_cast<size_t>(cell) * words]; }
 };
+
+// Recomputes the masks from `phase` (for caches filled by hand, e.g. in tests).
+void refresh_masks(CellCache* cc);
+
+// Lists the phases whose bit is set in the OR of `ncells` masks (ascending); returns the count.
+int phases_in_masks(const CellCache& cc, const PetscInt* cells, int ncells, int* list);
 
 // Fills the cache from a ghosted local state array (layout of grid.hpp).
 void fill_cell_cache(const Grid& g, const Box& b, const ModelParams& m, const PetscScalar* u,
                      CellCache* cache);
 
-// Phases non-zero at the cell or at a face neighbour: the locally active set.
+// Phases non-zero at the cell or at a face neighbour: the locally active set (from the masks).
 int active_phases(const CellCache& cc, PetscInt cell, const FaceNeighbours& f, int* list);
+// Phases non-zero at the cell itself.
+int nonzero_phases(const CellCache& cc, PetscInt cell, int* list);
 
 // φ_V = 1 − Σ slots, with the round-off of the sum snapped to 0 so that grain interiors
 // do not carry a spurious active vapour.

@@ -49,6 +49,7 @@ struct SmallGrid {
       for (int a = 0; a < 4; ++a) p[a] /= s;
       cc.mu[c] = u(rng) - 0.5;
     }
+    refresh_masks(&cc);
   }
 };
 
@@ -72,13 +73,21 @@ TEST(Forces, AreTheGradientOfTheDiscreteGrandPotential) {
         const int a = active[q];
         double& v = sg.cc.phase[c * 4 + a];
         const double keep = v, h = 1e-6;
-        double om_p, om_m, fe;
-        v = keep + h;
-        local_energies(sg.g, sg.b, m, sg.cc, &om_p, &fe);
-        v = keep - h;
-        local_energies(sg.g, sg.b, m, sg.cc, &om_m, &fe);
-        v = keep;
-        const double fd = -(om_p - om_m) / (2 * h) / dv;
+        // Ω at φ_a = keep + t h (the masks follow the perturbed values).
+        auto omega = [&](double t) {
+          double om, fe;
+          v = keep + t * h;
+          refresh_masks(&sg.cc);
+          local_energies(sg.g, sg.b, m, sg.cc, &om, &fe);
+          v = keep;
+          refresh_masks(&sg.cc);
+          return om;
+        };
+        // A phase absent at the cell (active through a neighbour) sits on the bound φ ≥ 0:
+        // one-sided second-order difference there, central elsewhere.
+        const double dO = keep > 0 ? (omega(1) - omega(-1)) / (2 * h)
+                                   : (-3 * omega(0) + 4 * omega(1) - omega(2)) / (2 * h);
+        const double fd = -dO / dv;
         EXPECT_NEAR(force[q], fd, 1e-6 * (1 + std::fabs(fd))) << "cell " << i << "," << j << " phase " << a;
         ++checked;
       }
@@ -112,6 +121,7 @@ TEST(Forces, PlanarProfileIsInEquilibrium) {
     cc.phase[2 * i] = 1 - p;
     cc.phase[2 * i + 1] = p;
   }
+  refresh_masks(&cc);
   const Stencil st(g, b);
   double worst = 0, scale = 0;
   for (int i = 12; i < 28; ++i) {
