@@ -14,20 +14,25 @@ Limiter parse_limiter(const std::string& s) {
 
 PetscErrorCode advection_owner_map(const Grid& g, const GrainTable& t, AdvectionField* a) {
   PetscFunctionBeginUser;
-  Box b;
-  PetscCall(grid_box(g, &b));
+  PetscCall(grid_box(g, &a->box_));
   a->K = g.K;
-  a->owner.assign(static_cast<size_t>(b.ghosted_cells()) * g.K, -1);
-  const auto by_slot = grains_by_slot(t, g.K);
-  for (PetscInt k = b.gs[2]; k < b.gs[2] + b.gm[2]; ++k)
-    for (PetscInt j = b.gs[1]; j < b.gs[1] + b.gm[1]; ++j)
-      for (PetscInt i = b.gs[0]; i < b.gs[0] + b.gm[0]; ++i) {
-        const Vec3 p = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
-        const PetscInt c = b.gindex(i, j, k);
-        for (int s = 0; s < g.K; ++s)
-          a->owner[c * g.K + s] = by_slot[s].empty() ? -1 : nearest_grain(t, by_slot[s], p);
-      }
+  a->dx_ = g.dx;
+  a->dim_ = g.dim;
+  a->table_ = t;
+  a->by_slot_ = grains_by_slot(t, g.K);
+  a->owner_.assign(static_cast<size_t>(a->box_.ghosted_cells()) * g.K, AdvectionField::kUnknown);
   PetscFunctionReturn(0);
+}
+
+PetscInt AdvectionField::find_owner(PetscInt cell, int s) const {
+  const auto& in_slot = by_slot_[static_cast<size_t>(s)];
+  if (in_slot.empty()) return -1;
+  const Box& b = box_;
+  const PetscInt i = cell % b.gm[0] + b.gs[0], j = (cell / b.gm[0]) % b.gm[1] + b.gs[1],
+                 k = cell / (b.gm[0] * b.gm[1]) + b.gs[2];
+  const auto x = [&](PetscInt q) { return (static_cast<double>(q) + 0.5) * dx_; };  // Grid::x
+  const Vec3 p = {x(i), x(j), dim_ == 3 ? x(k) : 0.0};
+  return nearest_grain(table_, in_slot, p);
 }
 
 double advective_divergence(const Grid& g, const Box& b, const Stencil& st,

@@ -178,8 +178,9 @@ PetscErrorCode GrainMotion::surface_mu(const Grid& g, const ModelParams& m, Vec 
         const double mu = cache_.mu[c];
         if (p[model::kVapour] <= 0) continue;
         for (int s = 0; s < g.K; ++s) {
-          const PetscInt gr = field_.owner[c * g.K + s];
-          if (gr < 0 || p[1 + s] <= 0) continue;
+          if (p[1 + s] <= 0) continue;
+          const PetscInt gr = field_.owner_of(c, s);
+          if (gr < 0) continue;
           const double w = 4.0 * p[model::kVapour] * p[1 + s];
           sums[2 * gr] += w * mu;
           sums[2 * gr + 1] += w;
@@ -225,6 +226,7 @@ PetscErrorCode GrainMotion::advmu_velocities(const Grid& g, const ModelParams& m
   const Stencil st(g, b);
   const size_t N = table_.grains.size();
   std::vector<double> F(3 * N, 0.0);
+  std::vector<int> present(cache_.n);
   const double dv = g.cell_volume();
   for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
     for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
@@ -233,10 +235,14 @@ PetscErrorCode GrainMotion::advmu_velocities(const Grid& g, const ModelParams& m
         const double* p = cache_.phases(c);
         // c_S(μ) − c_eq = χ(μ − μ̂ − p_ext): the solid's excess, not the mixture's.
         const double excess = m.chi * (cache_.mu[c] - mu_hat - p_.p_ext);
-        for (int s1 = 0; s1 < g.K; ++s1)
-          for (int s2 = s1 + 1; s2 < g.K; ++s2) {
+        // Pairs of the grains present at the cell only (the mask; ascending as before).
+        const int np = nonzero_phases(cache_, c, present.data());
+        for (int x = 0; x < np; ++x)
+          for (int y = x + 1; y < np; ++y) {
+            if (model::is_vapour(present[x])) continue;
+            const int s1 = present[x] - 1, s2 = present[y] - 1;
             if (p[1 + s1] * p[1 + s2] < p_.g_T) continue;
-            const PetscInt g1 = field_.owner[c * g.K + s1], g2 = field_.owner[c * g.K + s2];
+            const PetscInt g1 = field_.owner_of(c, s1), g2 = field_.owner_of(c, s2);
             if (g1 < 0 || g2 < 0) continue;
             for (int d = 0; d < g.dim; ++d) {
               const double diff = slot_gradient(g, st, cache_, c, ijk, 1 + s1, d) -

@@ -34,20 +34,40 @@ inline double face_value(double uu, double u, double d, bool has_uu, Limiter l) 
 
 // Grain velocities as the RHS sees them: per ghosted cell and slot the owning grain, and
 // the grains' velocities. Empty (`active == false`) in the DO model.
+//
+// The owner (the slot's grain with the nearest barycentre) is found on first use and kept
+// until the next owner map: only cells near a slot's support ever ask, and a search over the
+// slot's grains at every ghosted cell and slot was O(N) per cell (most of a velocity update).
 struct AdvectionField {
   bool active = false;
   Limiter limiter = Limiter::VanLeer;
   int K = 0;
-  std::vector<PetscInt> owner;  // [cell*K + s], grain id owning the cell in slot s (-1: none)
-  std::vector<Vec3> velocity;   // per grain id
+  std::vector<Vec3> velocity;  // per grain id
+  PetscInt owner_of(PetscInt cell, int s) const {
+    PetscInt& o = owner_[static_cast<size_t>(cell) * K + s];
+    if (o == kUnknown) o = find_owner(cell, s);
+    return o;
+  }
   const double* v(PetscInt cell, int s) const {
-    const PetscInt g = owner[cell * K + s];
+    const PetscInt g = owner_of(cell, s);
     return g < 0 ? kZero : velocity[g].data();
   }
   static constexpr double kZero[3] = {0, 0, 0};
+
+ private:
+  friend PetscErrorCode advection_owner_map(const Grid&, const GrainTable&, AdvectionField*);
+  static constexpr PetscInt kUnknown = -2;
+  PetscInt find_owner(PetscInt cell, int s) const;
+  mutable std::vector<PetscInt> owner_;         // [cell*K + s]: grain id, -1 none, -2 not yet found
+  std::vector<std::vector<PetscInt>> by_slot_;  // grain ids per slot
+  GrainTable table_;                            // barycentres at the time of the map
+  Box box_{};
+  double dx_ = 1;
+  int dim_ = 3;
 };
 
-// Owner of every ghosted cell in every slot: the slot's grain with the nearest barycentre.
+// Owner of every ghosted cell in every slot (found lazily, see AdvectionField), from the
+// grain table's current barycentres.
 PetscErrorCode advection_owner_map(const Grid& g, const GrainTable& t, AdvectionField* a);
 
 // Divergence of the advective flux of one cell-centred quantity q (stride `stride`,
