@@ -264,8 +264,13 @@ void build_packing_scene(const Params& p, Scene* s) {
   }
 
   s->K = colour_packing(&s->grains, packing_slot_gap(m));
-  // Gibbs–Thomson of a sphere of the mean radius: 2γ_s/R.
-  s->mu0 = r.mu_init == "zero" ? 0.0 : 2.0 * m.gamma_s / R * r.mu_init_scale;
+  // Gibbs–Thomson over the grains as built (neck included): 2γ_s⟨1/r⟩. With 2γ_s/R of the
+  // -radius instead, the spheres (R + neck) start supersaturated; the surface relaxes first,
+  // the GBs stay above μ̂ and MDi pushes every pair apart (two spheres: v reversed, ×10).
+  double inv_r = 0;
+  for (const auto& gr : s->grains) inv_r += 1.0 / gr.radius;
+  inv_r /= static_cast<double>(s->grains.size());
+  s->mu0 = r.mu_init == "zero" ? 0.0 : 2.0 * m.gamma_s * inv_r * r.mu_init_scale;
   s->t_end = 0.01;
   double rmin = 1e300, rmax = 0;
   for (const auto& gr : s->grains) {

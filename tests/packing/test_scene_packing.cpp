@@ -110,9 +110,10 @@ TEST_P(PackingScene, DomainKeepsTheMarginAndMeanRadius) {
   Scene s;
   build_packing_scene(p, &s);
   const double dx = p.model.dx, half = M_PI * M_PI * p.model.eps / 8;
-  double mean = 0;
+  double mean = 0, inv_r = 0;
   for (const auto& g : s.grains) {
     mean += g.radius;
+    inv_r += 1.0 / g.radius;
     for (int d = 0; d < 3; ++d) {
       EXPECT_GE(g.centre[d] - g.radius - half, kPackingMarginVoxels * dx - 1e-9);
       EXPECT_LE(g.centre[d] + g.radius + half, s.n[d] * dx - kPackingMarginVoxels * dx + 1e-9);
@@ -120,7 +121,9 @@ TEST_P(PackingScene, DomainKeepsTheMarginAndMeanRadius) {
   }
   EXPECT_NEAR(mean / s.grains.size(), 8 * dx, 1e-12);
   EXPECT_EQ(s.dim, 3);
-  EXPECT_NEAR(s.mu0, 2 * p.model.gamma_s / (8 * dx), 1e-12);
+  // Gibbs–Thomson over the grains as built: 2γ_s⟨1/r⟩ (above 2γ_s/⟨r⟩ for polydisperse radii).
+  EXPECT_NEAR(s.mu0, 2 * p.model.gamma_s * inv_r / s.grains.size(), 1e-12);
+  EXPECT_GT(s.mu0, 2 * p.model.gamma_s / (8 * dx));
 }
 
 // Quadrature of grain a's share ∫φ_a dV of the continuous construction (obstacle profile of
