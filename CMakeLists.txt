@@ -34,6 +34,7 @@ add_library(pfsinter_lib
   src/projection.cpp
   src/stable_step.cpp
   src/diagnostics.cpp
+  src/coordination.cpp
   src/output.cpp
   src/stepper.cpp
   src/checkpoint.cpp

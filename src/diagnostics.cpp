@@ -34,6 +34,24 @@ PetscErrorCode solid_cross_section(const Grid& g, Vec U, double X, double* area)
   PetscFunctionReturn(0);
 }
 
+bool solid_box_from_profiles(const std::vector<std::vector<double>>& prof, double dx, double level,
+                             Vec3* lo, Vec3* hi) {
+  *lo = {0, 0, 0};
+  *hi = {0, 0, 0};
+  for (size_t d = 0; d < prof.size(); ++d) {
+    const auto& p = prof[d];
+    const long n = static_cast<long>(p.size());
+    long i = 0, j = n - 1;
+    while (i < n && p[i] < level) ++i;
+    while (j >= 0 && p[j] < level) --j;
+    if (i > j) return false;
+    const auto x = [&](long q) { return (static_cast<double>(q) + 0.5) * dx; };
+    (*lo)[d] = i > 0 ? x(i - 1) + (level - p[i - 1]) / (p[i] - p[i - 1]) * dx : 0.0;
+    (*hi)[d] = j < n - 1 ? x(j) + (p[j] - level) / (p[j] - p[j + 1]) * dx : static_cast<double>(n) * dx;
+  }
+  return true;
+}
+
 PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelParams& m, Vec Uloc,
                                    RhsWork* w, Diagnostics* out) {
   PetscFunctionBeginUser;
@@ -47,7 +65,9 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
   const int K = g.K, n = K + 1;
   // Local sums: [c, h_S, h_S μ, then per slot mass, mx, my, mz].
   std::vector<double> loc(3 + 4 * K, 0.0), glob(3 + 4 * K);
-  PetscInt lo[3] = {PETSC_MAX_INT, PETSC_MAX_INT, PETSC_MAX_INT}, hi[3] = {-1, -1, -1};
+  // Per axis, the largest h_S over the other axes (the box of the density).
+  std::vector<std::vector<double>> prof(g.dim);
+  for (int d = 0; d < g.dim; ++d) prof[d].assign(g.N[d], 0.0);
   for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
     for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
       for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
@@ -55,13 +75,8 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
         const double* p = cc.phases(c);
         const double hs = model::h_solid(p, n);
         loc[0] += u[c * g.dof() + g.conc()];
-        if (p[model::kVapour] <= 0.5) {
-          const PetscInt ijk[3] = {i, j, k};
-          for (int d = 0; d < 3; ++d) {
-            lo[d] = std::min(lo[d], ijk[d]);
-            hi[d] = std::max(hi[d], ijk[d]);
-          }
-        }
+        const PetscInt ijk[3] = {i, j, k};
+        for (int d = 0; d < g.dim; ++d) prof[d][ijk[d]] = std::max(prof[d][ijk[d]], hs);
         loc[1] += hs;
         loc[2] += hs * cc.mu[c];
         const double x[3] = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
@@ -73,12 +88,13 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
   PetscCall(VecRestoreArrayRead(Uloc, &u));
   PetscCallMPI(MPI_Allreduce(loc.data(), glob.data(), static_cast<int>(loc.size()), MPI_DOUBLE,
                              MPI_SUM, PetscObjectComm((PetscObject)g.da)));
-  PetscInt nlo[3], nhi[3];
-  PetscCallMPI(MPI_Allreduce(lo, nlo, 3, MPIU_INT, MPI_MIN, PetscObjectComm((PetscObject)g.da)));
-  PetscCallMPI(MPI_Allreduce(hi, nhi, 3, MPIU_INT, MPI_MAX, PetscObjectComm((PetscObject)g.da)));
+  for (int d = 0; d < g.dim; ++d)
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, prof[d].data(), static_cast<int>(g.N[d]), MPI_DOUBLE,
+                               MPI_MAX, PetscObjectComm((PetscObject)g.da)));
   const double dv = g.cell_volume();
-  double box = nhi[0] >= 0 ? dv : 0.0;
-  for (int d = 0; d < g.dim && box > 0; ++d) box *= static_cast<double>(nhi[d] - nlo[d] + 1);
+  out->box_found = solid_box_from_profiles(prof, g.dx, 0.5, &out->box_lo, &out->box_hi);
+  double box = out->box_found ? 1.0 : 0.0;
+  for (int d = 0; d < g.dim && box > 0; ++d) box *= out->box_hi[d] - out->box_lo[d];
   out->solid_amount = glob[0] * dv;
   out->solid_volume = glob[1] * dv;
   out->density = box > 0 ? out->solid_volume / box : 0.0;

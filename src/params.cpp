@@ -34,11 +34,16 @@ std::vector<OptionSpec> pfsinter_option_table() {
       {"ny", T::Int, "0", 0, 1 << 20, "cells", "grid cells in y; 0 = fitted to the scene"},
       {"nz", T::Int, "0", 0, 1 << 20, "cells", "grid cells in z (3D); 0 = fitted to the scene"},
       {"mu_init", T::Choice, "gibbs_thomson", 0, 0, "",
-       "initial chemical potential: gamma_s (d-1)/R, or zero", {"gibbs_thomson", "zero"}},
+       "initial chemical potential: gamma_s (d-1)/R (packing: 2 gamma_s <1/r> over the grains as built), or zero", {"gibbs_thomson", "zero"}},
       {"mu_init_scale", T::Real, "1", 0, 100, "",
        "factor on the Gibbs-Thomson start (to test relaxation from off-equilibrium)"},
       {"output", T::String, "", 0, 0, "", "output directory (created); empty = no output"},
       {"output_interval", T::Int, "100", 1, 1e9, "steps", "steps between field outputs"},
+      {"series_interval", T::Int, "0", 0, 1e9, "steps",
+       "steps between rows of timeseries.csv and grains.csv; 0 = with every field output"},
+      {"coord_margin", T::Real, "4", 0, 1e6, "radii",
+       "coordination number: grains averaged inside the solid's bounding box shrunk by this "
+       "many radii per side (4 = the paper's 32 dx R/8)"},
       {"checkpoint_interval", T::Int, "0", 0, 1e9, "steps",
        "steps between checkpoints (OUTPUT/checkpoint_<step>/, the newest kept); 0 = none"},
       {"restart", T::String, "", 0, 0, "",
@@ -126,6 +131,8 @@ Params read_params(const Options& o) {
   r.mu_init_scale = o.real("mu_init_scale");
   r.output = o.str("output");
   r.output_interval = static_cast<int>(o.integer("output_interval"));
+  r.series_interval = static_cast<int>(o.integer("series_interval"));
+  r.coord_margin = o.real("coord_margin");
   r.monitor_interval = static_cast<int>(o.integer("monitor_interval"));
   r.checkpoint_interval = static_cast<int>(o.integer("checkpoint_interval"));
   r.restart = o.str("restart");

@@ -1,5 +1,7 @@
 #include "pfsinter/stepper.hpp"
 
+#include "pfsinter/coordination.hpp"
+
 #include <cmath>
 
 #include <cstring>
@@ -382,10 +384,13 @@ PetscErrorCode stepper_record(Stepper* s, Vec U, PetscInt step, double t, bool f
 
 PetscErrorCode stepper_record_now(Stepper* s, Vec U, PetscInt step, double t, bool force) {
   PetscFunctionBeginUser;
-  const bool out_due = force || step % s->run.output_interval == 0;
+  // Fields every -output_interval steps; time-series rows with them and every -series_interval.
+  const PetscInt every = s->run.series_interval > 0 ? s->run.series_interval : s->run.output_interval;
+  const bool fields_due = force || step % s->run.output_interval == 0;
+  const bool out_due = fields_due || step % every == 0;
   const bool mon_due = force || step % s->run.monitor_interval == 0;
   if (!out_due && !mon_due) PetscFunctionReturn(0);
-  if (force && step == s->last_output_step) PetscFunctionReturn(0);
+  if (force && step == s->last_output_step && step == s->last_fields_step) PetscFunctionReturn(0);
   PetscCall(DMGlobalToLocal(s->grid->da, U, INSERT_VALUES, s->Uloc));
   PetscCall(compute_diagnostics(*s->grid, *s->scene, s->model, s->Uloc, &s->work, &s->diag));
   if (step == 0) s->solid0 = s->diag.solid_amount;
@@ -424,7 +429,12 @@ PetscErrorCode stepper_record_now(Stepper* s, Vec U, PetscInt step, double t, bo
                           s->motion_report.limit_factor < 1 ? "  (displacement limited)" : ""));
   }
   if (out_due && s->output->enabled()) {
-    PetscCall(s->output->write_fields(*s->grid, s->model, step, t, U));
+    if (fields_due && step != s->last_fields_step) {
+      PetscCall(s->output->write_fields(*s->grid, s->model, step, t, U));
+      s->last_fields_step = step;
+    }
+  }
+  if (out_due && s->output->enabled() && step != s->last_output_step) {
     SeriesRow r;
     r.step = step;
     r.time = t;
@@ -441,6 +451,16 @@ PetscErrorCode stepper_record_now(Stepper* s, Vec U, PetscInt step, double t, bo
     r.max_speed = s->motion_report.max_speed;
     r.rrmse = s->motion_report.rrmse;
     r.limited_steps = s->limited_steps;
+    if (s->motion) {
+      Coordination co;
+      PetscCall(coordination_number(*s->grid, s->Uloc, s->motion->table(), s->diag.box_lo,
+                                    s->diag.box_hi, s->run.coord_margin * s->run.radius * s->grid->dx,
+                                    &co));
+      r.grains = co.grains;
+      r.contacts = co.contacts;
+      r.coordination = co.mean;
+      r.coord_grains = co.inner;
+    }
     s->output->write_series(r);
     if (s->motion) PetscCall(write_grain_rows(s, U, t));
     s->last_output_step = step;

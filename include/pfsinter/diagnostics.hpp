@@ -4,6 +4,7 @@
 #include <array>
 #include <vector>
 
+#include "pfsinter/grain_table.hpp"
 #include "pfsinter/rhs.hpp"
 #include "pfsinter/scene.hpp"
 
@@ -16,11 +17,20 @@ struct Diagnostics {
   double centre_distance = 0;  // two particles: distance of the slot barycentres
   double mu_solid_mean = 0;  // h_S-weighted mean of μ (Gibbs–Thomson checks)
   double solid_volume = 0;   // ∫h_S dV
-  double density = 0;        // solid_volume over the volume of the solid's bounding box
-                             // (cells with 1 − φ_V ≥ ½), MODEL.md §7
+  double density = 0;        // solid_volume over the volume of the solid's bounding box,
+                             // MODEL.md §7
+  bool box_found = false;    // the bounding box: per axis the outermost crossings of h_S = ½
+  Vec3 box_lo = {0, 0, 0}, box_hi = {0, 0, 0};  // (of the largest h_S over the other axes)
   std::vector<double> slot_mass;                 // ∫φ_s dV
   std::vector<std::array<double, 3>> slot_bary;  // ∫φ_s x dV / ∫φ_s dV
 };
+
+// Per axis d, prof[d][i] = the largest h_S over the other axes at cell index i: the box is
+// between the outermost crossings of `level`, interpolated linearly between cell centres (a
+// crossing outside the first or last cell gives the domain's face). False when no cell
+// reaches `level`. The same definition as python/pfsinter/measures.py: solid_bounding_box.
+bool solid_box_from_profiles(const std::vector<std::vector<double>>& prof, double dx, double level,
+                             Vec3* lo, Vec3* hi);
 
 PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelParams& m, Vec Uloc,
                                    RhsWork* w, Diagnostics* out);

@@ -25,6 +25,10 @@ struct SeriesRow {
   double max_speed = 0;                 // largest grain speed of the last velocity update
   std::array<double, 3> rrmse = {0, 0, 0};  // -displacement both
   PetscInt limited_steps = 0;           // MDi steps whose displacement was scaled down
+  // Label-field contacts (MODEL.md §7, coordination.hpp): grains present, touching pairs,
+  // mean coordination of the grains inside the shrunk box, and how many those are.
+  PetscInt grains = 0, contacts = 0, coord_grains = 0;
+  double coordination = 0;
 };
 
 struct GrainRow {

@@ -39,6 +39,8 @@ struct RunParams {
   double mu_init_scale = 1.0;  // multiplies the Gibbs–Thomson start (relaxation tests)
   std::string output;         // directory ("" = no output)
   int output_interval = 100;  // steps between outputs
+  int series_interval = 0;    // steps between time-series rows (0: with the outputs)
+  double coord_margin = 4;    // coordination: box shrink per side [radii]
   int monitor_interval = 100; // steps between log lines
   int checkpoint_interval = 0; // steps between checkpoints (0: none)
   std::string restart;        // checkpoint (or output) directory to continue from

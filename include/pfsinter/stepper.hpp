@@ -38,7 +38,8 @@ struct Stepper {
   double solid0 = 0;        // ∫c at t = 0
   double max_mass_drift = 0;
   double max_violation = 0; // largest simplex violation fixed by the projection
-  PetscInt last_output_step = -1;
+  PetscInt last_output_step = -1;  // last time-series row
+  PetscInt last_fields_step = -1;  // last field output
   std::string failure;      // non-empty when a hook stopped the run
   Diagnostics diag;         // of the last output
   GrainMotion* motion = nullptr;  // grain velocities (DO: none move)

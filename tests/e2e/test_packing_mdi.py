@@ -1,0 +1,53 @@
+"""MDi on packings (issue 6).
+1. Two touching spheres from a .cloud file approach under MDi, whichever is listed first and
+   along x or the diagonal. (The packing's μ start was 2γ_s/R of -radius while the spheres are
+   built with R + neck: supersaturated, the GBs stayed above μ̂ and MDi pushed them apart.)
+2. The 51-grain packing on 1 and 2 ranks: the same density curve (<= 1e-8 relative), and the
+   same label-field grains, contacts and coordination number."""
+import math
+import os
+
+import numpy as np
+
+import common
+from common import Run, expect
+
+exe, scratch = common.args()
+pair = {"ordered": "10,10,10,10\n30,10,10,10\n", "swapped": "30,10,10,10\n10,10,10,10\n",
+        "diagonal": "10,10,10,10\n21.547,21.547,21.547,10\n"}
+for name, text in pair.items():
+    cloud = f"{scratch}/{name}.cloud"
+    os.makedirs(scratch, exist_ok=True)
+    with open(cloud, "w") as f:
+        f.write(text)
+    out = f"{scratch}/pair_{name}"
+    common.run(exe, ["-scene", "packing", "-packing", cloud, "-radius", 6, "-model", "mdi",
+                     "-ts_max_steps", 60, "-output_interval", 60, "-monitor_interval", 100000], out)
+    a, b = common.read_grains(out, 0), common.read_grains(out, 1)
+    dist = [math.dist([float(a[i][k]) for k in "xyz"], [float(b[i][k]) for k in "xyz"]) for i in (0, -1)]
+    rel = dist[1] / dist[0] - 1
+    print(f"{name}: centre distance {dist[0]:.6f} -> {dist[1]:.6f} ({rel:+.2e})")
+    expect(rel < -1e-4, f"{name}: the two spheres approach under MDi ({rel:+.2e})")
+
+packing = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "data", "packings",
+                       "51particles.cloud")
+series = []
+for n in (1, 2):
+    out = f"{scratch}/p51_{n}"
+    common.run(exe, ["-scene", "packing", "-packing", packing, "-radius", 6, "-eps_cells", 3,
+                     "-model", "mdi", "-ts_max_steps", 30, "-series_interval", 10,
+                     "-output_interval", 1000, "-monitor_interval", 100000, "-coord_margin", 1],
+               out, nprocs=n)
+    series.append(Run(out).series)
+for key in ("time", "density", "free_energy", "coordination"):
+    a, b = series[0][key], series[1][key]
+    rel = np.max(np.abs(a - b) / np.maximum(np.abs(a), 1e-300))
+    expect(len(a) == len(b) == 4 and rel <= 1e-8, f"51 grains: {key} on 1 and 2 ranks, max rel diff {rel:.1e}")
+for key in ("grains", "contacts", "coord_grains"):
+    expect(np.array_equal(series[0][key], series[1][key]), f"51 grains: {key} equal on 1 and 2 ranks")
+s = series[0]
+print("51 grains: density", np.round(s["density"], 6), "contacts", s["contacts"], "coordination",
+      np.round(s["coordination"], 3), "of", s["coord_grains"], "inner grains")
+expect(np.all(s["grains"] == 51), "every grain labels cells")
+expect(np.all(s["coordination"] > 1) and np.all(s["coordination"] < 14), "coordination within (1, 14)")
+common.finish()
