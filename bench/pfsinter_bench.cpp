@@ -6,7 +6,8 @@
 //   pfsinter-bench rhs PACKINGS_DIR      RHS throughput: 2D K=2, 3D K=4/8/12/natural, and
 //                                        K=12 vs K=2 with two active phases; ratio to STREAM
 //   pfsinter-bench rhs1 FILE [MIN_S]      RHS time of one packing at its own K (profiling)
-//   pfsinter-bench proposal DIR [MIN_S]   current RHS vs bench/rhs_proposal.hpp: time, difference
+//   pfsinter-bench roofline [MIN_S]       the same lattice of spheres in cache and in memory:
+//                                        time per cell of each (what bounds the RHS)
 //   pfsinter-bench contacts FILE         contact update (integrals + LSQR) and linear fit
 //                                        against one RHS evaluation, 212-grain packing
 #include <petscdmda.h>
@@ -26,7 +27,6 @@
 #include "pfsinter/rhs.hpp"
 #include "pfsinter/scene.hpp"
 #include "pfsinter/scene_packing.hpp"
-#include "rhs_proposal.hpp"
 
 namespace pfs {
 namespace {
@@ -233,43 +233,39 @@ int cmd_rhs(const std::string& dir, double min_s) {
   return 0;
 }
 
-// The current rhs_evaluate against the proposal of rhs_proposal.hpp on the same state: time
-// per evaluation (alternating, best of 3 rounds each) and the largest difference of dU/dt.
-PetscErrorCode cmd_proposal(const Scene& s, const ModelParams& m, const char* name, double min_s) {
-  PetscFunctionBeginUser;
-  State st;
-  PetscCall(make_state(s, m, &st));
-  Vec F2;
-  PetscCall(VecDuplicate(st.F, &F2));
-  RhsWork w;
-  proposal::Cache pc;
-  double t_old = 1e300, t_new = 1e300;
-  for (int round = 0; round < 3; ++round) {
-    t_old = std::min(t_old, time_rhs(&st, m, min_s / 3));
-    PetscCall(proposal::rhs_evaluate(st.g, m, st.Uloc, F2, &pc));  // warm-up
-    int reps = 0;
-    const double t0 = now();
-    double t = 0;
-    do {
-      PetscCall(proposal::rhs_evaluate(st.g, m, st.Uloc, F2, &pc));
-      ++reps;
-      t = now() - t0;
-    } while (t < min_s / 3 || reps < 2);
-    t_new = std::min(t_new, t / reps);
-  }
-  PetscCall(pfs::rhs_evaluate(st.g, m, st.Uloc, st.F, &w));
-  PetscReal fmax, dmax;
-  PetscCall(VecNorm(st.F, NORM_INFINITY, &fmax));
-  PetscCall(VecAXPY(F2, -1.0, st.F));
-  PetscCall(VecNorm(F2, NORM_INFINITY, &dmax));
-  const double cells = cells_of(s);
-  PetscPrintf(comm,
-              "proposal %-24s ranks=%d K=%2d cells=%.3g current ns/cell/rank=%.1f proposed ns/cell/rank=%.1f "
-              "speed-up=%.2f max|dF|/max|F|=%.2e\n",
-              name, nranks, s.K, cells, 1e9 * t_old * nranks / cells, 1e9 * t_new * nranks / cells,
-              t_old / t_new, dmax / fmax);
-  PetscCall(VecDestroy(&F2));
-  PetscFunctionReturn(0);
+// What bounds the RHS: the same periodic structure (a lattice of spheres R = 10, slots by the
+// parity of the lattice index: K = 8) on a domain small enough for its working set to stay in
+// cache and on one 4³ = 64 times larger, which streams from memory. The two have the same
+// share of interface cells; equal time per cell means memory bandwidth is not what limits it.
+Scene lattice_scene(int per_axis, const ModelParams& m) {
+  Scene s;
+  s.kind = "lattice";
+  s.dim = 3;
+  s.K = 8;
+  const double R = 10 * m.dx, d = 2 * R - M_PI * M_PI * m.eps / 12;  // the two-particle overlap
+  const PetscInt n = static_cast<PetscInt>(std::lround(per_axis * d / m.dx));
+  for (int q = 0; q < 3; ++q) s.n[q] = n;
+  for (int k = 0; k < per_axis; ++k)
+    for (int j = 0; j < per_axis; ++j)
+      for (int i = 0; i < per_axis; ++i) {
+        GrainSpec g;
+        g.centre[0] = (i + 0.5) * d, g.centre[1] = (j + 0.5) * d, g.centre[2] = (k + 0.5) * d;
+        g.radius = R;
+        g.slot = (i % 2) + 2 * (j % 2) + 4 * (k % 2);
+        s.grains.push_back(g);
+      }
+  return s;
+}
+
+int cmd_roofline(double min_s) {
+  const double bw = stream_triad(static_cast<size_t>(4e7) / nranks, 8);
+  PetscPrintf(comm, "stream triad ranks=%d GB/s=%.3f\n", nranks, bw / 1e9);
+  ModelParams m;
+  double small = 0, large = 0;
+  report_rhs("lattice 2^3 (in cache)", lattice_scene(2, m), m, bw, min_s, &small);
+  report_rhs("lattice 8^3 (in memory)", lattice_scene(8, m), m, bw, min_s, &large);
+  PetscPrintf(comm, "roofline: time per cell, memory-resident / cache-resident = %.2f\n", large / small);
+  return 0;
 }
 
 int cmd_stream() {
@@ -386,25 +382,8 @@ int main(int argc, char** argv) {
       pfs::Scene s;
       pfs::build_packing_scene(p, &s);
       pfs::report_rhs("3D packing coloured", s, p.model, 1.0, argc >= 4 ? std::atof(argv[3]) : 1.0);
-    } else if (cmd == "proposal" && argc >= 3) {
-      const std::string dir = argv[2];
-      const double min_s = argc >= 4 ? std::atof(argv[3]) : 1.5;
-      pfs::Params q;
-      q.run.scene = "two_particle";
-      q.run.dim = 3;
-      q.run.radius = 24;
-      const pfs::Scene s2 = pfs::build_scene(q);
-      pfs::Scene s12 = s2;
-      s12.K = 12;
-      rc = pfs::cmd_proposal(s2, q.model, "3D two spheres K=2", min_s) ? 2 : 0;
-      if (!rc) rc = pfs::cmd_proposal(s12, q.model, "3D two spheres K=12", min_s) ? 2 : 0;
-      for (const char* f : {"51particles.cloud", "212particles.cloud"}) {
-        const pfs::Params p = pfs::packing_params(dir + "/" + f, 8);
-        pfs::Scene s;
-        pfs::build_packing_scene(p, &s);
-        if (!rc) rc = pfs::cmd_proposal(s, p.model, f, min_s) ? 2 : 0;
-      }
-    } else if (cmd == "contacts" && argc >= 3) rc = pfs::cmd_contacts(argv[2], 1.0) ? 2 : 0;
+    } else if (cmd == "roofline") rc = pfs::cmd_roofline(argc >= 3 ? std::atof(argv[2]) : 1.0);
+    else if (cmd == "contacts" && argc >= 3) rc = pfs::cmd_contacts(argv[2], 1.0) ? 2 : 0;
     else {
       std::fprintf(stderr, "pfsinter-bench: unknown command %s\n", cmd.c_str());
       rc = 1;
