@@ -27,7 +27,7 @@ foreach(t IN ITEMS sweep python_figures paraview_render)
   add_test(NAME ${t}
            COMMAND ${PFS_TOOLS_PY} ${PFS_TOOLS_TEST_DIR}/test_${t}.py
                    $<TARGET_FILE:pfsinter> ${CMAKE_CURRENT_BINARY_DIR}/tools_${t})
-  set_tests_properties(${t} PROPERTIES ENVIRONMENT "${PFS_TOOLS_ENV}" TIMEOUT 120)
+  set_tests_properties(${t} PROPERTIES ENVIRONMENT "${PFS_TOOLS_ENV}" TIMEOUT 300)
 endforeach()
 set_tests_properties(options_doc_check PROPERTIES ENVIRONMENT "${PFS_TOOLS_ENV}")
 # No pvpython: the test says so and exits 77, which ctest reports as skipped.

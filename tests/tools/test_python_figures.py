@@ -124,14 +124,21 @@ expect(diff < dx, f"neck (0.5 contour) within one cell of the series' integral n
 expect(np.all(np.diff(neck) > 0), f"neck grows: {np.round(neck, 4)}")
 
 ch = os.path.join(scratch, "chain")
-run(exe, ["-scene", "chain", "-n_particles", "4", "-radius", "6", "-ts_max_steps", "100"] + small,
-    ch)
+run(exe, ["-scene", "chain", "-n_particles", "4", "-radius", "6", "-ts_max_steps", "100",
+          "-coord_margin", "0"] + small, ch)
 fc, _ = Run(ch).fields(-1)
+sc = Run(ch).series
 mean, per = ms.coordination(fc, dx)
 expect(len(per) == 4 and abs(mean - 1.5) < 1e-12, f"chain of 4: N_c 1,2,2,1, mean {mean}")
 expect(len(ms.necks(fc, dx)) == 3, "chain of 4: 3 necks")
 rho_c = ms.density(fc, dx)
 expect(0.5 < rho_c < 1.0, f"chain density {rho_c:.4f} in (0.5, 1)")
+# The program's own diagnostics (src/diagnostics.cpp, src/coordination.cpp) against these.
+expect(abs(sc["density"][-1] / rho_c - 1) < 1e-10,
+       f"series density {sc['density'][-1]:.10f} = python's {rho_c:.10f}")
+expect(sc["grains"][-1] == 4 and sc["contacts"][-1] == 3 and sc["coordination"][-1] == mean,
+       f"series grains/contacts/coordination {sc['grains'][-1]:.0f}/{sc['contacts'][-1]:.0f}/"
+       f"{sc['coordination'][-1]} = python's 4/3/{mean}")
 
 one = os.path.join(scratch, "single")
 run(exe, ["-scene", "single", "-radius", "8", "-ts_max_steps", "100"] + small, one)
