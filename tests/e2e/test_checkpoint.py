@@ -49,7 +49,7 @@ for fn in glob.glob(os.path.join(b, "fields_*.h5")):
         complete = False
 with open(os.path.join(b, "timeseries.csv")) as f:
     text = f.read()
-complete = complete and text.endswith("\n") and all(ln.count(",") == 16 for ln in text.splitlines())
+complete = complete and text.endswith("\n") and len({ln.count(",") for ln in text.splitlines()}) == 1
 expect(complete, "every file under its final name is complete after the kill")
 r = common.run(exe, opts + ["-output", b, "-restart", b])
 expect("restarted from" in r.stdout, "the run continued from the checkpoint")

@@ -30,8 +30,8 @@ def all_finite(out):
                 if not np.all(np.isfinite(f[k][()])):
                     return False
     s = Run(out).series
-    return all(np.all(np.isfinite(v)) for k, v in s.items() if v.dtype.kind == "f" and k != "strain"
-               and not k.startswith("rrmse"))
+    return all(np.all(np.isfinite(v)) for k, v in s.items() if v.dtype.kind == "f"
+               and k not in ("strain", "coordination") and not k.startswith("rrmse"))  # NaN = undefined
 
 
 def last_step(out):
