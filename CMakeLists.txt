@@ -37,6 +37,7 @@ add_library(pfsinter_lib
   src/coordination.cpp
   src/output.cpp
   src/stepper.cpp
+  src/record.cpp
   src/checkpoint.cpp
   src/imex.cpp
   src/run.cpp
