@@ -1,8 +1,8 @@
 #include "pfsinter/coordination.hpp"
 
 #include <algorithm>
-#include <limits>
 
+#include "pfsinter/allgather.hpp"
 #include "pfsinter/stencil.hpp"
 
 namespace pfs {
@@ -85,17 +85,9 @@ PetscErrorCode coordination_number(const Grid& g, Vec Uloc, const GrainTable& t,
   pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
   // All ranks' pairs (a few per grain), then the union.
   MPI_Comm comm = PetscObjectComm(reinterpret_cast<PetscObject>(g.da));
-  int size;
-  PetscCallMPI(MPI_Comm_size(comm, &size));
-  std::vector<long long> mine;
+  std::vector<long long> mine, all;
   for (const auto& [a, c] : pairs) mine.push_back(a), mine.push_back(c);
-  int n = static_cast<int>(mine.size());
-  std::vector<int> counts(size), offs(size, 0);
-  PetscCallMPI(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm));
-  for (int r = 1; r < size; ++r) offs[r] = offs[r - 1] + counts[r - 1];
-  std::vector<long long> all(static_cast<size_t>(offs[size - 1] + counts[size - 1]));
-  PetscCallMPI(MPI_Allgatherv(mine.data(), n, MPI_LONG_LONG, all.data(), counts.data(), offs.data(),
-                              MPI_LONG_LONG, comm));
+  PetscCall(allgather_concat(comm, mine, MPI_LONG_LONG, &all));
   pairs.clear();
   for (size_t q = 0; q + 1 < all.size(); q += 2)
     pairs.emplace_back(static_cast<PetscInt>(all[q]), static_cast<PetscInt>(all[q + 1]));

@@ -5,6 +5,8 @@
 #include <map>
 #include <utility>
 
+#include "pfsinter/allgather.hpp"
+
 namespace pfs {
 
 double gb_l0(double eps) { return M_PI * M_PI * eps / 8.0; }
@@ -112,15 +114,8 @@ PetscErrorCode reduce_pairs(MPI_Comm comm, const PairMap& local, PairMap* total)
                                  p.J[2], p.nb[0], p.nb[1], p.nb[2]};
     mine.insert(mine.end(), rec, rec + kPacked);
   }
-  int size = 1;
-  PetscCallMPI(MPI_Comm_size(comm, &size));
-  int n = static_cast<int>(mine.size());
-  std::vector<int> counts(size), offs(size, 0);
-  PetscCallMPI(MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm));
-  for (int r = 1; r < size; ++r) offs[r] = offs[r - 1] + counts[r - 1];
-  std::vector<double> all(static_cast<size_t>(offs[size - 1] + counts[size - 1]));
-  PetscCallMPI(MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), offs.data(),
-                              MPI_DOUBLE, comm));
+  std::vector<double> all;
+  PetscCall(allgather_concat(comm, mine, MPI_DOUBLE, &all));
   for (size_t r = 0; r < all.size(); r += kPacked) {
     PairSum& p = (*total)[{static_cast<PetscInt>(all[r]), static_cast<PetscInt>(all[r + 1])}];
     p.V += all[r + 2];
