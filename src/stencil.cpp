@@ -35,7 +35,7 @@ void fill_cell_cache(const Grid& g, const Box& b, const ModelParams& m, const Pe
            bits &= bits - 1) {
         const int a = 64 * w + __builtin_ctzll(bits);
         const double q = p[a];
-        const double h = 3 * q * q - 2 * q * q * q + 2 * q * model::pairs_without(sm, q);
+        const double h = model::h_from_sums(sm, q);
         hs += h;
         sg += q;
         sgq += q * q;

@@ -46,12 +46,11 @@ inline Sums sums(const double* phi, int n) {
 // P_a = Σ_{b<c; b,c≠a} φ_bφ_c (independent of φ_a).
 inline double pairs_without(const Sums& s, double pa) { return s.s2 - pa * (s.s1 - pa); }
 
-// Interpolation h_a = 3φ_a² − 2φ_a³ + 2φ_a P_a (Σ_a h_a = 1 on the simplex).
-inline double h(const double* phi, int n, int a) {
-  const Sums s = sums(phi, n);
-  const double p = phi[a];
+// Interpolation h_a = 3φ_a² − 2φ_a³ + 2φ_a P_a (Σ_a h_a = 1 on the simplex), from the sums.
+inline double h_from_sums(const Sums& s, double p) {
   return 3 * p * p - 2 * p * p * p + 2 * p * pairs_without(s, p);
 }
+inline double h(const double* phi, int n, int a) { return h_from_sums(sums(phi, n), phi[a]); }
 // ∂h_a/∂φ_g.
 inline double dh(const double* phi, int n, int a, int g) {
   const Sums s = sums(phi, n);
@@ -64,10 +63,7 @@ inline double dh(const double* phi, int n, int a, int g) {
 inline double h_solid(const double* phi, int n) {
   const Sums s = sums(phi, n);
   double hs = 0;
-  for (int a = 1; a < n; ++a) {
-    const double p = phi[a];
-    hs += 3 * p * p - 2 * p * p * p + 2 * p * pairs_without(s, p);
-  }
+  for (int a = 1; a < n; ++a) hs += h_from_sums(s, phi[a]);
   return hs;
 }
 inline double dh_solid(const double* phi, int n, int g) {
@@ -132,20 +128,8 @@ struct CellSums {
   double T = 0, U = 0;  // Σ_b 2ψ_bφ_b(s1 − φ_b), Σ_b 2ψ_bφ_b
   double psi_v = 0, psi_s = 0;
 };
-inline CellSums cell_sums(const double* phi, int n, const ModelParams& m, double mu) {
-  CellSums c;
-  c.s = sums(phi, n);
-  c.psi_v = psi(m, kVapour, mu);
-  c.psi_s = psi(m, 1, mu);
-  for (int b = 0; b < n; ++b) {
-    const double pb = 2.0 * (is_vapour(b) ? c.psi_v : c.psi_s) * phi[b];
-    c.T += pb * (c.s.s1 - phi[b]);
-    c.U += pb;
-  }
-  return c;
-}
-// The same sums over the listed phases only: equal to cell_sums when every phase that is
-// non-zero at the cell is listed (the zero ones add exactly nothing).
+// Over the listed phases: every phase that is non-zero at the cell must be listed (the zero
+// ones add exactly nothing, so the RHS lists the active set).
 inline CellSums cell_sums_listed(const double* phi, const int* list, int nl, const ModelParams& m,
                                  double mu) {
   CellSums c;

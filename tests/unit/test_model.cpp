@@ -185,7 +185,11 @@ TEST(CellSums, FastTermsEqualTheReferenceFunctions) {
       auto p = simplex_point(rng, n);
       if (t % 3 == 0) p[n - 1] = 0.0;  // an absent phase
       const double mu = 0.37 * t - 1.0;
-      const CellSums c = cell_sums(p.data(), n, m, mu);
+      // The RHS lists only the phases present: the absent one must add nothing.
+      std::vector<int> present;
+      for (int a = 0; a < n; ++a)
+        if (p[a] > 0) present.push_back(a);
+      const CellSums c = cell_sums_listed(p.data(), present.data(), static_cast<int>(present.size()), m, mu);
       for (int a = 0; a < n; ++a) {
         EXPECT_NEAR(dw_fast(p.data(), c, m, a), dw(p.data(), n, m, a), 1e-13);
         EXPECT_NEAR(chem_force_fast(p.data(), c, a), chem_force(p.data(), n, m, mu, a), 1e-13);
