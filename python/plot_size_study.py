@@ -21,6 +21,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from pfsinter import read_series  # noqa: E402
+from pfsinter.figures import save  # noqa: E402
 from pfsinter.measures import german_coordination  # noqa: E402
 
 LABEL = {"mdi": "MDi", "advmu": "ADV-μ"}
@@ -51,6 +52,14 @@ def table(found):
               f"{s['coordination'][0]:.2f} → {s['coordination'][-1]:.2f} ({int(s['coord_grains'][-1])}) |")
 
 
+def finish(fig, ax, xlabel, ylabel, path):
+    """Labels, legend, and the figure written atomically (pfsinter.figures.save)."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=8)
+    save(fig, path)
+
+
 def plot(found, img_dir):
     os.makedirs(img_dir, exist_ok=True)
     colours = {}
@@ -58,12 +67,8 @@ def plot(found, img_dir):
     for (n, model), s in found.items():
         c = colours.setdefault(n, f"C{len(colours)}")
         ax.plot(s["time"], s["density"], STYLE[model], color=c, label=f"{n} grains, {LABEL[model]}")
-    ax.set_xlabel("time [t0]")
-    ax.set_ylabel("density (solid volume / bounding box)")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(img_dir, "size_study_density.png"), dpi=120)
-    plt.close(fig)
+    finish(fig, ax, "time [t0]", "density (solid volume / bounding box)",
+           os.path.join(img_dir, "size_study_density.png"))
     fig, ax = plt.subplots(figsize=(6, 4))
     dens = []
     for (n, model), s in found.items():
@@ -74,12 +79,7 @@ def plot(found, img_dir):
     if dens:
         f = np.linspace(min(dens) - 0.02, max(max(dens) + 0.02, 0.7), 50)
         ax.plot(f, german_coordination(f), ":", color="k", label="German: 2 + 11 f²")
-    ax.set_xlabel("density f")
-    ax.set_ylabel("coordination number")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(img_dir, "size_study_coordination.png"), dpi=120)
-    plt.close(fig)
+    finish(fig, ax, "density f", "coordination number", os.path.join(img_dir, "size_study_coordination.png"))
 
 
 def main():

@@ -39,7 +39,6 @@ PetscErrorCode write_grain_rows(Stepper* s, Vec U, double t) {
   PetscFunctionReturn(0);
 }
 
-
 PetscErrorCode stepper_record_now(Stepper* s, Vec U, PetscInt step, double t, bool force) {
   PetscFunctionBeginUser;
   // Fields every -output_interval steps; time-series rows with them and every -series_interval.

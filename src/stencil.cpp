@@ -2,6 +2,10 @@
 
 namespace pfs {
 
+namespace {
+inline void set_bit(std::uint64_t* mask, int a) { mask[a >> 6] |= std::uint64_t(1) << (a & 63); }
+}  // namespace
+
 void fill_cell_cache(const Grid& g, const Box& b, const ModelParams& m, const PetscScalar* u,
                      CellCache* cc) {
   const int K = g.K, n = K + 1, dof = g.dof();
@@ -26,7 +30,7 @@ void fill_cell_cache(const Grid& g, const Box& b, const ModelParams& m, const Pe
     for (int a = 0; a < n; ++a) {
       sm.s1 += p[a];
       sq += p[a] * p[a];
-      if (p[a] > 0) mk[a >> 6] |= std::uint64_t(1) << (a & 63);
+      if (p[a] > 0) set_bit(mk, a);
     }
     sm.s2 = 0.5 * (sm.s1 * sm.s1 - sq);
     double hs = 0, sg = 0, sgq = 0;
@@ -52,7 +56,7 @@ void refresh_masks(CellCache* cc) {
   cc->mask.assign(cells * cc->words, 0);
   for (size_t c = 0; c < cells; ++c)
     for (int a = 0; a < cc->n; ++a)
-      if (cc->phase[c * cc->n + a] > 0) cc->mask[c * cc->words + (a >> 6)] |= std::uint64_t(1) << (a & 63);
+      if (cc->phase[c * cc->n + a] > 0) set_bit(&cc->mask[c * cc->words], a);
 }
 
 int phases_in_masks(const CellCache& cc, const PetscInt* cells, int ncells, int* list) {
