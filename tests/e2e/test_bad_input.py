@@ -33,6 +33,9 @@ cases = [
     (["-test_velocity", "1,x"], "-test_velocity"),
     (["-scene", "block_chain", "-pore_radius", "12"], "-pore_radius"),
     (["-velocity_interval", "0"], "-velocity_interval"),
+    (["-series_interval", "-5"], "-series_interval"),
+    (["-series_interval", "often"], "-series_interval"),
+    (["-coord_margin", "-1"], "-coord_margin"),
 ]
 for i, (opts, name) in enumerate(cases):
     out = f"{scratch}/case_{i}"
