@@ -4,12 +4,16 @@
 #include <sys/stat.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
 namespace pfs {
 
 namespace {
+
+// 2: the run's settings (a restart must keep the physics), the contact-solve totals.
+constexpr int kCheckpointVersion = 2;
 
 std::string step_dir(PetscInt step) {
   char buf[64];
@@ -24,20 +28,43 @@ void remove_tree(const std::string& dir) {
   std::remove(dir.c_str());
 }
 
+// Doubles are written with %.17g and read back with strtod, so NaN and inf survive (an
+// istream cannot read "nan" back).
+std::string num(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+double read_num(std::istream& in, const std::string& file, const char* what) {
+  std::string tok;
+  if (!(in >> tok)) throw InputError("checkpoint " + file + ": '" + what + "' is truncated");
+  char* end = nullptr;
+  const double v = std::strtod(tok.c_str(), &end);
+  if (end == tok.c_str() || *end != '\0')
+    throw InputError("checkpoint " + file + ": '" + what + "' holds '" + tok + "', not a number");
+  return v;
+}
+
 std::string stepper_state(const Stepper& s, PetscInt step, double t) {
   std::ostringstream o;
-  o.precision(17);
-  o << "pfsinter_checkpoint 1\n"
-    << "time " << t << "\nstep " << step << "\n"
+  o << "pfsinter_checkpoint " << kCheckpointVersion << "\n"
+    << "time " << num(t) << "\nstep " << step << "\n"
     << "grid " << s.grid->N[0] << " " << s.grid->N[1] << " " << s.grid->N[2] << " " << s.grid->K
-    << " " << s.grid->dim << "\n"
-    << "counters " << s.solid0 << " " << s.max_mass_drift << " " << s.max_violation << " "
-    << s.last_output_step << " " << s.L0 << " " << s.axis0[0] << " " << s.axis0[1] << " "
-    << s.axis0[2] << " " << s.limited_steps << " " << s.total_rejections << " " << s.reject_scale
-    << " " << s.rhs_calls << " " << (s.nan_injected ? 1 : 0) << "\n"
-    << "motion_report " << s.motion_report.max_speed << " " << s.motion_report.limit_factor << " "
-    << s.motion_report.rrmse[0] << " " << s.motion_report.rrmse[1] << " "
-    << s.motion_report.rrmse[2] << "\n";
+    << " " << s.grid->dim << "\n";
+  // The settings that made the run: a restart must not change the physics.
+  o << "settings " << s.settings.size() << "\n";
+  for (const auto& [name, value] : s.settings) o << name << " " << value.size() << " " << value << "\n";
+  o << "counters " << num(s.solid0) << " " << num(s.max_mass_drift) << " " << num(s.max_violation)
+    << " " << s.last_output_step << " " << num(s.L0) << " " << num(s.axis0[0]) << " "
+    << num(s.axis0[1]) << " " << num(s.axis0[2]) << " " << s.limited_steps << " "
+    << s.total_rejections << " " << num(s.reject_scale) << " " << s.rhs_calls << " "
+    << (s.nan_injected ? 1 : 0) << " " << num(s.box0) << " " << num(s.time_lsqr) << " "
+    << num(s.time_linear) << " " << s.lsqr_iterations << " " << num(s.rrmse_max[0]) << " "
+    << num(s.rrmse_max[1]) << " " << num(s.rrmse_max[2]) << "\n"
+    << "motion_report " << num(s.motion_report.max_speed) << " "
+    << num(s.motion_report.limit_factor) << " " << num(s.motion_report.rrmse[0]) << " "
+    << num(s.motion_report.rrmse[1]) << " " << num(s.motion_report.rrmse[2]) << "\n";
   return o.str();
 }
 
@@ -46,6 +73,57 @@ void need(std::istream& in, const std::string& file, const char* key, T* first) 
   std::string k;
   if (!(in >> k) || k != key || !(in >> *first))
     throw InputError("checkpoint " + file + ": missing or malformed '" + key + "' line");
+}
+
+void need_key(std::istream& in, const std::string& file, const char* key) {
+  std::string k;
+  if (!(in >> k) || k != key)
+    throw InputError("checkpoint " + file + ": missing or malformed '" + key + "' line");
+}
+
+// Options a restart may change: when the run ends, what it writes and how often. Everything
+// else (scene, model, numerics) must equal the checkpoint's, or the series would continue
+// with other physics.
+bool may_change_on_restart(const std::string& name) {
+  static const char* safe[] = {"ts_max_time", "ts_max_steps", "output", "output_clear",
+                               "output_interval", "series_interval", "series_dt",
+                               "monitor_interval", "checkpoint_interval", "restart",
+                               "allow_unused_options"};
+  for (const char* s : safe)
+    if (name == s) return true;
+  return false;
+}
+
+// A setting as a person reads it: numbers (stored with 17 digits) in the shortest form.
+std::string shown(const std::string& v) {
+  if (v.empty()) return "\"\"";
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  if (end == v.c_str() || *end != '\0') return v;
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
+
+void check_settings(std::istream& in, const std::string& file, const Stepper& s) {
+  size_t n = 0;
+  need(in, file, "settings", &n);
+  for (size_t i = 0; i < n; ++i) {
+    std::string name;
+    size_t len = 0;
+    if (!(in >> name >> len) || in.get() != ' ')
+      throw InputError("checkpoint " + file + ": settings record " + std::to_string(i) + " is malformed");
+    std::string value(len, '\0');
+    if (len && !in.read(&value[0], static_cast<std::streamsize>(len)))
+      throw InputError("checkpoint " + file + ": settings record " + std::to_string(i) + " is truncated");
+    if (may_change_on_restart(name)) continue;
+    for (const auto& [now_name, now_value] : s.settings)
+      if (now_name == name && now_value != value)
+        throw InputError("option -restart: the checkpoint was written with -" + name + " " +
+                         shown(value) + ", this run has -" + name + " " + shown(now_value) +
+                         "; a restart keeps the physics (it may change -ts_max_time, "
+                         "-ts_max_steps and the output, series, monitor and checkpoint intervals)");
+  }
 }
 
 }  // namespace
@@ -125,9 +203,13 @@ PetscErrorCode checkpoint_read_impl(const std::string& dir_in, Stepper* s, Vec U
   if (!in) throw InputError("option -restart: cannot read checkpoint " + meta_file);
   std::string magic;
   int version = 0;
-  if (!(in >> magic >> version) || magic != "pfsinter_checkpoint" || version != 1)
+  if (!(in >> magic >> version) || magic != "pfsinter_checkpoint")
     throw InputError("option -restart: " + meta_file + " is not a pfsinter checkpoint");
-  need(in, meta_file, "time", t);
+  if (version != kCheckpointVersion)
+    throw InputError("option -restart: " + meta_file + " is a version " + std::to_string(version) +
+                     " checkpoint; this pfsinter reads version " + std::to_string(kCheckpointVersion));
+  need_key(in, meta_file, "time");
+  *t = read_num(in, meta_file, "time");
   need(in, meta_file, "step", step);
   PetscInt n[3];
   int K, dim;
@@ -141,15 +223,30 @@ PetscErrorCode checkpoint_read_impl(const std::string& dir_in, Stepper* s, Vec U
       << " with " << g.K;
     throw InputError(o.str());
   }
+  check_settings(in, meta_file, *s);
+  need_key(in, meta_file, "counters");
+  const char* c = "counters";
+  s->solid0 = read_num(in, meta_file, c);
+  s->max_mass_drift = read_num(in, meta_file, c);
+  s->max_violation = read_num(in, meta_file, c);
+  in >> s->last_output_step;
+  s->L0 = read_num(in, meta_file, c);
+  for (int d = 0; d < 3; ++d) s->axis0[d] = read_num(in, meta_file, c);
   int nan_injected = 0;
-  need(in, meta_file, "counters", &s->solid0);
-  in >> s->max_mass_drift >> s->max_violation >> s->last_output_step >> s->L0 >> s->axis0[0] >>
-      s->axis0[1] >> s->axis0[2] >> s->limited_steps >> s->total_rejections >> s->reject_scale >>
-      s->rhs_calls >> nan_injected;
+  in >> s->limited_steps >> s->total_rejections;
+  s->reject_scale = read_num(in, meta_file, c);
+  in >> s->rhs_calls >> nan_injected;
   s->nan_injected = nan_injected != 0;
-  need(in, meta_file, "motion_report", &s->motion_report.max_speed);
-  in >> s->motion_report.limit_factor >> s->motion_report.rrmse[0] >> s->motion_report.rrmse[1] >>
-      s->motion_report.rrmse[2];
+  s->box0 = read_num(in, meta_file, c);
+  s->time_lsqr = read_num(in, meta_file, c);
+  s->time_linear = read_num(in, meta_file, c);
+  in >> s->lsqr_iterations;
+  for (int d = 0; d < 3; ++d) s->rrmse_max[d] = read_num(in, meta_file, c);
+  need_key(in, meta_file, "motion_report");
+  const char* mr = "motion_report";
+  s->motion_report.max_speed = read_num(in, meta_file, mr);
+  s->motion_report.limit_factor = read_num(in, meta_file, mr);
+  for (int d = 0; d < 3; ++d) s->motion_report.rrmse[d] = read_num(in, meta_file, mr);
   if (!in) throw InputError("checkpoint " + meta_file + ": malformed counters");
   if (s->motion) PetscCall(s->motion->load_state(in, meta_file, g));
   s->output->load_state(in, meta_file);

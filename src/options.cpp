@@ -142,6 +142,28 @@ bool Options::flag(const std::string& name) const {
   throw InputError("option -" + name + ": '" + v + "' is not true or false");
 }
 
+std::vector<std::pair<std::string, std::string>> Options::values() const {
+  std::vector<std::pair<std::string, std::string>> v;
+  // Typed and normalised, so that "1e-8" and "0.00000001", "-flag" and "-flag true" agree.
+  for (const auto& s : table_) {
+    std::string text;
+    switch (s.type) {
+      case OptType::Real: {
+        char buf[40];
+        std::snprintf(buf, sizeof buf, "%.17g", real(s.name));
+        text = buf;
+        break;
+      }
+      case OptType::Int: text = std::to_string(integer(s.name)); break;
+      case OptType::String: text = str(s.name); break;
+      case OptType::Choice: text = choice(s.name); break;
+      case OptType::Flag: text = flag(s.name) ? "true" : "false"; break;
+    }
+    v.emplace_back(s.name, text);
+  }
+  return v;
+}
+
 std::string Options::help_text(const std::string& program) const {
   std::ostringstream o;
   o << program << " options (name, type, default, allowed range, unit: meaning):\n";

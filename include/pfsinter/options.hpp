@@ -4,6 +4,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace pfs {
@@ -37,6 +38,8 @@ class Options {
   std::string choice(const std::string& name) const;
   bool flag(const std::string& name) const;
   bool is_set(const std::string& name) const;  // given by the user (not the default)
+  // Every option of the table with its value as given, or its default: what made the run.
+  std::vector<std::pair<std::string, std::string>> values() const;
 
   const std::vector<OptionSpec>& table() const { return table_; }
   std::string help_text(const std::string& program) const;   // plain text for -help

@@ -12,7 +12,7 @@ import h5py
 import numpy as np
 
 import common
-from common import expect
+from common import Run, expect
 
 exe, scratch = common.args()
 opts = ["-model", "mdi", "-ts_max_time", 0.05, "-output_interval", 200, "-checkpoint_interval", 500,
@@ -55,12 +55,18 @@ r = common.run(exe, opts + ["-output", b, "-restart", b])
 expect("restarted from" in r.stdout, "the run continued from the checkpoint")
 
 
-def same_text(name):
-    with open(os.path.join(a, name)) as fa, open(os.path.join(b, name)) as fb:
-        return fa.read() == fb.read()
+def same_text(name, drop=()):
+    """The two runs' file as text; columns in `drop` (wall-clock timings) left out."""
+    def rows(path):
+        with open(path) as f:
+            lines = f.read().splitlines()
+        keep = [i for i, c in enumerate(lines[0].split(",")) if c not in drop]
+        return [[ln.split(",")[i] for i in keep] for ln in lines]
+    return rows(os.path.join(a, name)) == rows(os.path.join(b, name))
 
 
-expect(same_text("timeseries.csv"), "timeseries.csv identical to the uninterrupted run")
+expect(same_text("timeseries.csv", drop=("solve_seconds", "wall_seconds")),
+       "timeseries.csv identical to the uninterrupted run (but for the wall-clock columns)")
 expect(same_text("grains.csv"), "grains.csv identical")
 expect(same_text("fields.xmf"), "fields.xmf identical")
 last = sorted(glob.glob(os.path.join(a, "fields_*.h5")))[-1]
@@ -70,6 +76,10 @@ expect(same, f"final fields {os.path.basename(last)} bit-identical")
 
 bad = [(["-restart", b, "-radius", 12], "slots" ),
        (["-restart", f"{scratch}/nowhere"], "nowhere")]
+# Other physics on the same grid: refused, naming the option; what is safe may change.
+bad += [(["-restart", b, "-gamma_s", 2.5], "-gamma_s"), (["-restart", b, "-t_r", 1e-6], "-t_r"),
+        (["-restart", b, "-displacement", "linear"], "-displacement"),
+        (["-restart", b, "-ts_type", "rk"], "-ts_type")]
 ck = os.path.join(b, open(os.path.join(b, "checkpoint.latest")).read().strip())
 trunc = f"{scratch}/truncated"
 shutil.rmtree(trunc, ignore_errors=True)
@@ -81,6 +91,32 @@ for extra, word in bad:
     out = f"{scratch}/bad_{word}"
     q = common.run(exe, opts + extra + ["-output", out], None, check=False)
     err = [ln for ln in q.stderr.splitlines() if ln.strip()]
-    expect(q.returncode == 1 and len(err) == 1 and "-restart" in err[0],
+    expect(q.returncode == 1 and len(err) == 1 and "-restart" in err[0] and word in err[0],
            f"{' '.join(map(str, extra))}: exit {q.returncode}, {err}")
+
+# A longer end time and other output intervals are safe: the run continues.
+longer = f"{scratch}/longer"
+shutil.rmtree(longer, ignore_errors=True)
+shutil.copytree(b, longer)
+r = common.run(exe, [o if o != 0.05 else 0.06 for o in opts] + ["-output", longer, "-restart", longer,
+                                                            "-output_interval", 300, "-monitor_interval", 7])
+expect(r.returncode == 0 and abs(Run(longer).series["time"][-1] - 0.06) < 1e-12,
+       "restart with a later -ts_max_time and other intervals continues to the new end")
+
+# A checkpoint whose state is not finite: the run never writes it (nor a step from it).
+nan_ck = f"{scratch}/nan_state"
+shutil.rmtree(nan_ck, ignore_errors=True)
+shutil.copytree(ck, nan_ck)
+with h5py.File(os.path.join(nan_ck, "state.h5"), "r+") as f:
+    name = next(iter(f.keys()))
+    data = f[name][()]
+    data.flat[data.size // 2] = np.nan
+    f[name][...] = data
+out = f"{scratch}/from_nan"
+shutil.rmtree(out, ignore_errors=True)
+q = common.run(exe, opts + ["-output", out, "-restart", nan_ck], None, check=False)
+err = [ln for ln in q.stderr.splitlines() + q.stdout.splitlines() if "error" in ln]
+expect(q.returncode != 0 and len(err) == 1 and "not finite" in err[0] and not glob.glob(f"{out}/fields_*.h5"),
+       f"a non-finite state is never written: exit {q.returncode}, {err}, "
+       f"files {sorted(os.listdir(out)) if os.path.isdir(out) else []}")
 common.finish()
