@@ -166,7 +166,7 @@ PetscErrorCode ContactSolver::solve_linear(const GrainTable& t, const ContactSet
 }
 
 PetscErrorCode ContactSolver::solve(const GrainTable& t, const ContactSet& c, DisplacementMethod m,
-                                    Displacements* out) {
+                                    Displacements* out, double floor) {
   PetscFunctionBeginUser;
   out->dim = t.dim;
   out->method = m;
@@ -175,7 +175,7 @@ PetscErrorCode ContactSolver::solve(const GrainTable& t, const ContactSet& c, Di
   if (m != DisplacementMethod::Linear) PetscCall(solve_lsqr(t, c, out));
   if (m != DisplacementMethod::Lsqr) PetscCall(solve_linear(t, c, out));
   if (m == DisplacementMethod::Both)
-    for (int d = 0; d < t.dim; ++d) rmse_rrmse(out->lsqr, out->linear, d, &out->rmse[d], &out->rrmse[d]);
+    for (int d = 0; d < t.dim; ++d) rmse_rrmse(out->lsqr, out->linear, d, &out->rmse[d], &out->rrmse[d], floor);
   PetscFunctionReturn(0);
 }
 
@@ -217,15 +217,18 @@ std::vector<double> component_centres(const GrainTable& t, int d) {
 }
 
 void rmse_rrmse(const std::vector<Vec3>& a, const std::vector<Vec3>& b, int d, double* rmse,
-                double* rrmse) {
-  double s = 0.0, lo = 0.0, hi = 0.0;
+                double* rrmse, double floor) {
+  double s = 0.0, lo = 0.0, hi = 0.0, scale = 0.0;
   for (size_t i = 0; i < a.size(); ++i) {
     s += (a[i][d] - b[i][d]) * (a[i][d] - b[i][d]);
     lo = i ? std::min(lo, a[i][d]) : a[i][d];
     hi = i ? std::max(hi, a[i][d]) : a[i][d];
+    for (int e = 0; e < 3; ++e) scale = std::max(scale, std::fabs(a[i][e]));
   }
   *rmse = a.empty() ? 0.0 : std::sqrt(s / static_cast<double>(a.size()));
-  *rrmse = *rmse == 0.0 ? 0.0 : *rmse / (hi - lo);
+  // A range at round-off level of the largest displacement (a chain's y) has no meaning as a
+  // denominator: the ratio would be noise over noise.
+  *rrmse = (hi - lo) > std::max(kRrmseRangeFloor * scale, floor) ? *rmse / (hi - lo) : NAN;
 }
 
 }  // namespace pfs

@@ -3,6 +3,7 @@
 #pragma once
 #include <petscksp.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -21,7 +22,7 @@ struct Displacements {
   std::array<PetscInt, 3> lsqr_iterations = {0, 0, 0};
   std::array<double, 3> lsqr_seconds = {0, 0, 0}, linear_seconds = {0, 0, 0};
   std::array<double, 3> slope = {0, 0, 0};        // m_d of the linear fit
-  std::array<double, 3> rmse = {0, 0, 0}, rrmse = {0, 0, 0};  // only for Both
+  std::array<double, 3> rmse = {NAN, NAN, NAN}, rrmse = {NAN, NAN, NAN};  // only for Both
   // The displacement the time loop uses: LSQR unless only the linear fit was asked for.
   const std::vector<Vec3>& used() const { return method == DisplacementMethod::Linear ? linear : lsqr; }
 };
@@ -36,8 +37,9 @@ class ContactSolver {
   ContactSolver& operator=(const ContactSolver&) = delete;
 
   PetscErrorCode build(const GrainTable& t, const ContactSet& c, const Ownership& own);
+  // `floor`: displacement ranges at or below it leave the RRMSE undefined (rmse_rrmse).
   PetscErrorCode solve(const GrainTable& t, const ContactSet& c, DisplacementMethod m,
-                       Displacements* out);
+                       Displacements* out, double floor = 0.0);
   Mat matrix() const { return C_; }
 
  private:
@@ -60,8 +62,12 @@ void remove_component_mean(const GrainTable& t, std::vector<double>* u);
 // Coordinate d of the mass-weighted centre of every grain's component (indexed by grain):
 // the x_m of the linear fit, per component so that each one conserves its own momentum.
 std::vector<double> component_centres(const GrainTable& t, int d);
-// RMSE = sqrt(mean (a−b)²) and RRMSE = RMSE / (max a − min a) (0 when both vanish).
+// RMSE = sqrt(mean (a−b)²) and RRMSE = RMSE / (max a − min a) in dimension d. RRMSE is NaN
+// (undefined) where that range is at most kRrmseRangeFloor times the largest |a| in any
+// dimension (a dimension the scene does not move in, a chain's y, holds round-off only) or at
+// most `floor` (a length below which a displacement is no displacement, e.g. 1e-12 Δx).
+constexpr double kRrmseRangeFloor = 1e-9;
 void rmse_rrmse(const std::vector<Vec3>& a, const std::vector<Vec3>& b, int d, double* rmse,
-                double* rrmse);
+                double* rrmse, double floor = 0.0);
 
 }  // namespace pfs

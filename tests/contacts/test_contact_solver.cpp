@@ -2,6 +2,7 @@
 // fit's closed forms, momentum per component, rank and ordering independence.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numeric>
 #include <random>
 
@@ -170,6 +171,20 @@ TEST(ContactSolver, IsolatedGrainsStayAndMomentumPerComponent) {
       for (const auto& g : k.t.grains) mom += g.mass * (*u)[g.id][d], mass += g.mass;
       EXPECT_NEAR(mom / mass, 0.0, 1e-12 * max_abs(*u, d));
     }
+}
+
+TEST(ContactSolver, RrmseUndefinedWhereTheRangeIsRoundOff) {
+  // A chain along x: LSQR's y displacements are round-off (1e-14 of x's), z exactly zero.
+  const std::vector<Vec3> lsqr = {{1.0, 1e-14, 0}, {-1.0, -2e-14, 0}, {0.5, 0, 0}};
+  const std::vector<Vec3> lin = {{1.1, 1e-13, 0}, {-0.9, 0, 0}, {0.4, 3e-14, 0}};
+  double rmse, rrmse;
+  rmse_rrmse(lsqr, lin, 0, &rmse, &rrmse);
+  EXPECT_NEAR(rmse, 0.1, 1e-12);
+  EXPECT_NEAR(rrmse, 0.05, 1e-12);  // RMSE over the range 2
+  for (int d : {1, 2}) {
+    rmse_rrmse(lsqr, lin, d, &rmse, &rrmse);
+    EXPECT_TRUE(std::isnan(rrmse)) << "dim " << d << ": rrmse " << rrmse;
+  }
 }
 
 TEST(ContactSolver, RegularLatticesExactAtSigmaZero) {
