@@ -67,6 +67,16 @@ void check_spacing(const Params& p, double spacing) {
   }
 }
 
+// -slots: more slots than the colouring needs leave room for slot remapping (grains that
+// approach a slot-mate move to a free slot); fewer cannot hold the grains apart.
+void apply_slot_count(const Params& p, Scene* s) {
+  if (p.run.slots <= 0) return;
+  if (p.run.slots < s->K)
+    throw InputError("option -slots = " + std::to_string(p.run.slots) + " is fewer than the " +
+                     std::to_string(s->K) + " slots this scene's grains need");
+  s->K = p.run.slots;
+}
+
 }  // namespace
 
 double GrainSpec::inside_distance(const double* x, int dim) const {
@@ -138,6 +148,7 @@ Scene build_scene(const Params& p) {
   const double gt = m.gamma_s * (s.dim - 1) / R;  // Gibbs–Thomson μ of one particle
   if (s.kind == "packing") {
     build_packing_scene(p, &s);
+    apply_slot_count(p, &s);
     return s;
   }
   if (s.kind == "two_particle" || s.kind == "chain") {
@@ -148,11 +159,12 @@ Scene build_scene(const Params& p) {
     add_disc_row(&s, count, R, spacing);
     s.t_end = 0.02;
   } else if (s.kind == "block_chain") {
-    // n blocks in a row, touching, a circular pore on every GB (the paper's MD geometry).
+    // n blocks in a row, touching, a circular pore on every GB, free flat surfaces across the
+    // chain (docs/model.md: why not blocks filling the domain like MD's periodic box).
     const int count = p.run.n_particles;
     if (count < 2) throw InputError("option -n_particles must be >= 2 for -scene block_chain");
     const double len = (p.run.block_length > 0 ? p.run.block_length * m.dx : 2 * R);
-    const double rp = p.run.pore_radius > 0 ? p.run.pore_radius * m.dx : 0.5 * R;
+    const double rp = p.run.pore_radius > 0 ? p.run.pore_radius * m.dx : 0.25 * R;
     if (rp >= R) throw InputError("option -pore_radius must be smaller than -radius (the block's half height)");
     if (rp >= 0.5 * len) throw InputError("option -pore_radius must be smaller than half of -block_length");
     for (int i = 0; i < count; ++i) {
@@ -217,6 +229,7 @@ Scene build_scene(const Params& p) {
   } else {
     s.K = colour_grains(&s.grains, 2 * W);
   }
+  apply_slot_count(p, &s);
   fit_domain(p, &s, pad);
   if (s.planar) {
     for (int d = 1; d < s.dim; ++d) {

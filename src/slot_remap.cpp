@@ -56,19 +56,23 @@ PetscErrorCode move_field(const Grid& g, Vec U, const GrainTable& t, PetscInt id
 }  // namespace
 
 PetscErrorCode remap_close_slot_mates(const Grid& g, Vec U, GrainTable* t, double gap,
-                                      std::vector<RemapEvent>* events, int* unresolved) {
+                                      std::vector<RemapEvent>* events, int* unresolved,
+                                      std::vector<CloseMates>* close) {
   PetscFunctionBeginUser;
   events->clear();
   *unresolved = 0;
+  if (close) close->clear();
   const PetscInt n = t->size();
   for (PetscInt a = 0; a < n; ++a)
     for (PetscInt b = a + 1; b < n; ++b) {
       Grain &ga = t->grains[a], &gb = t->grains[b];
       if (ga.slot != gb.slot || ga.mass <= 0 || gb.mass <= 0) continue;
-      if (grain_surface_gap(*t, a, b) >= gap) continue;
+      const double ab = grain_surface_gap(*t, a, b);
+      if (ab >= gap) continue;
       const int to = free_slot(*t, g.K, b, gb.slot, gap);
       if (to < 0) {
         ++*unresolved;
+        if (close) close->push_back({a, b, ab});
         continue;
       }
       // The move uses the ownership of the slot before the change (b still in `from`).

@@ -37,6 +37,9 @@ struct Scene {
   bool matrix = false;   // embedded: grain 0 fills the domain outside the others (no vapour)
   bool planar = false;   // planar: grain 0 fills x < n[0]dx/2
   double mu0 = 0;        // initial chemical potential
+  // The grains form a row along x (two particles, chains): the strain of the first and last
+  // grain's barycentres means something; in packings and grids it does not (MODEL.md §7).
+  bool is_row() const { return kind == "two_particle" || kind == "chain" || kind == "block_chain"; }
   double t_end = 0.02;   // default end time of this scene
 };
 

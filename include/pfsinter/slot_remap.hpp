@@ -17,10 +17,18 @@ struct RemapEvent {
 // Surface gap estimate of two grains from barycentres and equivalent radii (from the mass).
 double grain_surface_gap(const GrainTable& t, PetscInt a, PetscInt b);
 
+// Two slot-mates closer than the gap for which no slot was free.
+struct CloseMates {
+  PetscInt a = 0, b = 0;
+  double gap = 0;  // surface gap estimate
+};
+
 // Remaps every grain that is closer than `gap` to a slot-mate (the one with the higher id
 // moves, to the lowest slot with no grain within `gap`). Grains with no free slot are
-// counted in *unresolved and stay. Updates the table's slots. Collective.
+// counted in *unresolved and stay (listed in *close when given). Updates the table's slots.
+// Collective.
 PetscErrorCode remap_close_slot_mates(const Grid& g, Vec U, GrainTable* t, double gap,
-                                      std::vector<RemapEvent>* events, int* unresolved);
+                                      std::vector<RemapEvent>* events, int* unresolved,
+                                      std::vector<CloseMates>* close = nullptr);
 
 }  // namespace pfs

@@ -88,3 +88,47 @@ TEST(SlotRemap, CloseSlotMatesGetSeparatedSlotsWithoutLosingMass) {
   VecDestroy(&U0);
   grid_destroy(&g);
 }
+
+TEST(SlotRemap, SlotMatesWithoutAFreeSlotAreListedWithTheirGap) {
+  // Two discs in the only slot, 0.3 apart (less than one interface width ≈ 0.99): nowhere to
+  // move, so the pair is reported with its gap (the run stops on such a pair, velocity.cpp).
+  ModelParams m;
+  Scene s;
+  s.kind = "test";
+  s.dim = 2;
+  s.n[0] = 70;
+  s.n[1] = 40;
+  s.K = 1;
+  GrainSpec a, b;
+  a.centre[0] = 2.2, a.centre[1] = 2.0, a.radius = 1.0;
+  b.centre[0] = 4.5, b.centre[1] = 2.0, b.radius = 1.0;
+  s.grains = {a, b};
+  Grid g;
+  ASSERT_EQ(grid_create(PETSC_COMM_WORLD, 2, s.n, s.K, m.dx, 1, &g), 0);
+  Vec U;
+  DMCreateGlobalVector(g.da, &U);
+  ASSERT_EQ(scene_initialise(s, g, m, U), 0);
+  GrainTable t;
+  t.dim = 2;
+  for (int i = 0; i < 2; ++i) {
+    Grain gr;
+    gr.id = i;
+    for (int d = 0; d < 3; ++d) gr.x[d] = s.grains[i].centre[d];
+    t.grains.push_back(gr);
+  }
+  grain_table_update(g, U, &t);
+  const double width = M_PI * M_PI * m.eps / 4;
+  std::vector<RemapEvent> ev;
+  std::vector<CloseMates> close;
+  int unresolved = -1;
+  ASSERT_EQ(remap_close_slot_mates(g, U, &t, 2 * width, &ev, &unresolved, &close), 0);
+  EXPECT_TRUE(ev.empty());
+  EXPECT_EQ(unresolved, 1);
+  ASSERT_EQ(close.size(), 1u);
+  EXPECT_EQ(close[0].a, 0);
+  EXPECT_EQ(close[0].b, 1);
+  EXPECT_LT(close[0].gap, width);
+  EXPECT_NEAR(close[0].gap, grain_surface_gap(t, 0, 1), 1e-15);
+  VecDestroy(&U);
+  grid_destroy(&g);
+}
