@@ -25,6 +25,9 @@ std::vector<OptionSpec> pfsinter_option_table() {
       {"dim", T::Int, "2", 2, 3, "", "spatial dimension of the grid"},
       {"radius", T::Real, "10", 2, 512, "voxels", "particle radius"},
       {"n_particles", T::Int, "4", 1, 4096, "", "number of discs in the chain scene"},
+      {"slots", T::Int, "0", 0, 4096, "",
+       "order-parameter slots; 0 = from colouring the grains' proximity graph (more slots leave "
+       "room to move grains that approach a slot-mate)"},
       {"grid_n", T::Int, "2", 1, 64, "", "grains per direction in the grid scene"},
       {"distance", T::Real, "0", 0, inf, "voxels",
        "centre distance of neighbouring particles; 0 = 2R - pi^2 eps/12 (a GB from t = 0)"},
@@ -41,6 +44,10 @@ std::vector<OptionSpec> pfsinter_option_table() {
       {"output_interval", T::Int, "100", 1, 1e9, "steps", "steps between field outputs"},
       {"series_interval", T::Int, "0", 0, 1e9, "steps",
        "steps between rows of timeseries.csv and grains.csv; 0 = with every field output"},
+      {"series_dt", T::Real, "0", 0, 1e300, "t0",
+       "time between rows of timeseries.csv and grains.csv, at t = k series_dt exactly (steps "
+       "are shortened to land on them), so runs can be compared at common times; 0 = by steps "
+       "(-series_interval)"},
       {"coord_margin", T::Real, "4", 0, 1e6, "radii",
        "coordination number: grains averaged inside the solid's bounding box shrunk by this "
        "many radii per side (4 = the paper's 32 dx R/8)"},
@@ -106,7 +113,7 @@ std::vector<OptionSpec> pfsinter_option_table() {
        "test only: impose this velocity 'vx,vy[,vz]' on every grain (replaces -model)"},
       {"block_length", T::Real, "0", 0, 1e6, "voxels",
        "block_chain: grain length along the chain; 0 = 2R"},
-      {"pore_radius", T::Real, "0", 0, 1e6, "voxels", "block_chain: pore radius on each GB; 0 = R/2"},
+      {"pore_radius", T::Real, "0", 0, 1e6, "voxels", "block_chain: pore radius on each GB; 0 = R/4 (a ligament of 3R/4 on each side)"},
       {"allow_unused_options", T::Flag, "false", 0, 0, "",
        "do not fail on options that nothing reads"},
   };
@@ -122,6 +129,7 @@ Params read_params(const Options& o) {
   r.radius = o.real("radius");
   r.n_particles = static_cast<int>(o.integer("n_particles"));
   r.grid_n = static_cast<int>(o.integer("grid_n"));
+  r.slots = static_cast<int>(o.integer("slots"));
   r.distance = o.real("distance");
   r.padding = o.real("padding");
   r.nx = static_cast<int>(o.integer("nx"));
@@ -132,6 +140,9 @@ Params read_params(const Options& o) {
   r.output = o.str("output");
   r.output_interval = static_cast<int>(o.integer("output_interval"));
   r.series_interval = static_cast<int>(o.integer("series_interval"));
+  r.series_dt = o.real("series_dt");
+  if (r.series_dt > 0 && o.is_set("series_interval"))
+    throw InputError("options -series_dt and -series_interval exclude each other (rows by time or by steps)");
   r.coord_margin = o.real("coord_margin");
   r.monitor_interval = static_cast<int>(o.integer("monitor_interval"));
   r.checkpoint_interval = static_cast<int>(o.integer("checkpoint_interval"));

@@ -45,6 +45,8 @@ PetscErrorCode simulate(int* exit_code) {
   st.run = p.run;
   st.t_end = scene.t_end;
   PetscCall(stepper_setup(&st));
+  st.settings = opts.values();
+  PetscCall(stepper_scheme_settings(&st));
   Vec U;
   PetscCall(DMCreateGlobalVector(grid.da, &U));
   PetscCall(scene_initialise(scene, grid, p.model, U));
@@ -89,11 +91,7 @@ PetscErrorCode simulate(int* exit_code) {
                           "%.3e; max simplex violation projected %.3e\n",
                           static_cast<long long>(steps), t, wall, st.max_mass_drift,
                           st.max_violation));
-    PetscCall(PetscPrintf(comm,
-                          "pfsinter: wall time %.2f s: fields %.2f s (%.0f %%), grain velocities "
-                          "%.2f s (%.0f %%), output %.2f s (%.0f %%)\n",
-                          wall, st.time_fields, 100 * st.time_fields / wall, st.time_motion,
-                          100 * st.time_motion / wall, st.time_output, 100 * st.time_output / wall));
+    PetscCall(stepper_summary(st, wall));
     if (out.enabled())
       PetscCall(PetscPrintf(comm, "pfsinter: output in %s (fields.xmf, timeseries.csv)\n",
                             out.dir().c_str()));

@@ -1,6 +1,7 @@
 #include "pfsinter/stepper.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "pfsinter/checkpoint.hpp"
@@ -208,6 +209,15 @@ PetscErrorCode pre_step(TS ts) {
     dt = left;
     s->last.limit = "end";
   }
+  // -series_dt: land on the next row time kT, so that runs can be compared at common times.
+  if (s->run.series_dt > 0) {
+    const double T = s->run.series_dt;
+    const double to_next = (std::floor(t / T + 1e-9) + 1) * T - t;
+    if (to_next < left && to_next <= dt * (1 + 1e-9)) {
+      dt = to_next;
+      s->last.limit = "series";
+    }
+  }
   if (s->motion && s->motion->moves()) {
     const MotionParams& mp = s->motion->params();
     if (s->step_prev % mp.interval == 0 || s->rejections > 0) {
@@ -218,7 +228,28 @@ PetscErrorCode pre_step(TS ts) {
       PetscCall(s->motion->update(*s->grid, s->model, U, s->Uloc, dt * mp.interval,
                                   &s->motion_report));
       s->time_motion += MPI_Wtime() - t0;
+      if (!s->motion_report.failure.empty()) {
+        // The state at the start of this step is good: write it, then stop.
+        char when[64];
+        std::snprintf(when, sizeof when, "; stopped, the last good state (t = %.6g) is written", t);
+        s->failure = s->motion_report.failure + when;
+        try {
+          PetscCall(stepper_record(s, U, s->step_prev, t, true));
+        } catch (const std::exception& e) {
+          s->failure = e.what();
+        }
+        PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
+        PetscFunctionReturn(0);
+      }
       if (s->motion_report.limit_factor < 1) ++s->limited_steps;
+      s->time_lsqr += s->motion_report.lsqr_seconds;
+      s->time_linear += s->motion_report.linear_seconds;
+      s->lsqr_iterations += s->motion_report.lsqr_iterations;
+      if (mp.displacement == DisplacementMethod::Both)
+        for (int d = 0; d < 3; ++d)
+          if (std::isfinite(s->motion_report.rrmse[d]) &&
+              !(s->motion_report.rrmse[d] <= s->rrmse_max[d]))
+            s->rrmse_max[d] = s->motion_report.rrmse[d];
     }
     // ADV-μ and imposed velocities do not depend on Δt: the ordinary CFL limit applies.
     // (MDi's displacement per step is limited inside the update instead, MODEL.md §4.)
@@ -444,6 +475,21 @@ PetscErrorCode stepper_solve(Stepper* s, Vec U) {
     PetscCall(PetscPrintf(PetscObjectComm((PetscObject)s->ts),
                           "pfsinter: %lld step attempts rejected and retried\n",
                           static_cast<long long>(s->total_rejections)));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode stepper_scheme_settings(Stepper* s) {
+  PetscFunctionBeginUser;
+  TSType type;
+  PetscCall(TSGetType(s->ts, &type));
+  s->settings.emplace_back("ts_type", type);
+  for (const char* o : {"-ts_rk_type", "-ts_ssp_type", "-ts_ssp_nstages", "-ts_arkimex_type",
+                        "-ts_adapt_type"}) {
+    char buf[256] = {0};
+    PetscBool set = PETSC_FALSE;
+    PetscCall(PetscOptionsGetString(nullptr, nullptr, o, buf, sizeof buf, &set));
+    if (set) s->settings.emplace_back(o + 1, buf);
+  }
   PetscFunctionReturn(0);
 }
 

@@ -1,6 +1,7 @@
 #include "pfsinter/velocity.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "pfsinter/gb_integrals.hpp"
@@ -122,13 +123,30 @@ PetscErrorCode GrainMotion::update(const Grid& g, const ModelParams& m, Vec U, V
   PetscCall(grain_table_update(g, U, &table_));
   // Slot-mates that came closer than two interface widths: move one to a free slot.
   std::vector<RemapEvent> events;
+  std::vector<CloseMates> close;
   int unresolved = 0;
-  PetscCall(remap_close_slot_mates(g, U, &table_, 2.0 * M_PI * M_PI * m.eps / 4.0, &events, &unresolved));
+  const double width = M_PI * M_PI * m.eps / 4.0;  // interface width W
+  PetscCall(remap_close_slot_mates(g, U, &table_, 2.0 * width, &events, &unresolved, &close));
   for (const auto& e : events)
     PetscCall(PetscPrintf(comm_, "pfsinter: grain %lld moved from slot %d to slot %d (came close to a slot-mate)\n",
                           static_cast<long long>(e.grain), e.from, e.to));
+  // Between one and two interface widths slot-mates are still apart (their profiles do not
+  // overlap): a note. Closer, the two grains' fields merge into one region of their slot and
+  // the GB between them is lost: the run stops.
+  for (const auto& c : close)
+    if (c.gap < width) {
+      char buf[320];
+      std::snprintf(buf, sizeof buf,
+                    "grains %lld and %lld share slot %d and touch (surface gap %.2f interface "
+                    "widths, no free slot among K = %d): their fields would merge; run with more "
+                    "slots (-slots %d)",
+                    static_cast<long long>(c.a), static_cast<long long>(c.b),
+                    table_.grains[c.a].slot, c.gap / width, g.K, g.K + 1);
+      rep->failure = buf;
+    }
   if (unresolved > 0 && !warned_no_slot_) {
-    PetscCall(PetscPrintf(comm_, "pfsinter: warning: %d grain(s) are close to a slot-mate and no slot is free (K = %d)\n",
+    PetscCall(PetscPrintf(comm_, "pfsinter: note: %d grain(s) within two interface widths of a slot-mate and no "
+                          "free slot (K = %d; -slots adds some); the run stops if two of them touch\n",
                           unresolved, g.K));
     warned_no_slot_ = true;
   }
@@ -326,9 +344,13 @@ PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, 
     for (size_t q = 0; q < N; ++q) components_[q] = table_.grains[q].component;
   }
   Displacements disp;
-  PetscCall(solver_.solve(table_, rows, p_.displacement, &disp));
+  PetscCall(solver_.solve(table_, rows, p_.displacement, &disp, 1e-12 * g.dx));
   rep->rrmse = disp.rrmse;
-  for (int d = 0; d < 3; ++d) rep->lsqr_iterations += disp.lsqr_iterations[d];
+  for (int d = 0; d < 3; ++d) {
+    rep->lsqr_iterations += disp.lsqr_iterations[d];
+    rep->lsqr_seconds += disp.lsqr_seconds[d];
+    rep->linear_seconds += disp.linear_seconds[d];
+  }
   std::vector<Vec3> u = disp.used();
   double umax = 0;
   for (const auto& x : u) umax = std::max(umax, std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]));

@@ -29,6 +29,10 @@ struct SeriesRow {
   // mean coordination of the grains inside the shrunk box, and how many those are.
   PetscInt grains = 0, contacts = 0, coord_grains = 0;
   double coordination = 0;
+  double box_strain = 0;                // (V_box/V_box0)^(1/d) − 1 of the density's box
+  double solve_seconds = 0;             // contact solve so far (LSQR and/or linear fit)
+  PetscInt lsqr_iterations = 0;         // LSQR iterations so far (all dimensions)
+  double wall_seconds = 0;              // since the start of the time loop
 };
 
 struct GrainRow {

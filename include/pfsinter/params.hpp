@@ -32,6 +32,7 @@ struct RunParams {
   double radius = 10;         // particle radius [voxels]
   int n_particles = 4;        // chain length
   int grid_n = 2;             // grid scene: grid_n^dim grains
+  int slots = 0;              // order-parameter slots (0: from the colouring)
   double distance = 0;        // centre distance [voxels], 0 = 2R − π²ε/12
   double padding = 0;         // vapour around the grains [voxels], 0 = automatic
   int nx = 0, ny = 0, nz = 0; // grid size, 0 = from the scene
@@ -40,6 +41,7 @@ struct RunParams {
   std::string output;         // directory ("" = no output)
   int output_interval = 100;  // steps between outputs
   int series_interval = 0;    // steps between time-series rows (0: with the outputs)
+  double series_dt = 0;       // time between time-series rows, landed on exactly (0: by steps)
   double coord_margin = 4;    // coordination: box shrink per side [radii]
   int monitor_interval = 100; // steps between log lines
   int checkpoint_interval = 0; // steps between checkpoints (0: none)
@@ -54,7 +56,7 @@ struct RunParams {
   double test_noise = 0;      // test only: amplitude of a xi-like noise on the slot rates
   double t_end = 0.02;        // default -ts_max_time
   double block_length = 0;    // block_chain: grain length [voxels], 0 = 2R
-  double pore_radius = 0;     // block_chain: pore radius [voxels], 0 = R/2
+  double pore_radius = 0;     // block_chain: pore radius [voxels], 0 = R/4
 };
 
 struct Params {

@@ -15,7 +15,11 @@
 #pragma once
 #include <petscts.h>
 
+#include <array>
+#include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "pfsinter/diagnostics.hpp"
 #include "pfsinter/output.hpp"
@@ -66,6 +70,19 @@ struct Stepper {
   double time_motion = 0;          // velocity updates (grain table, contacts, LSQR / fit)
   double time_output = 0;          // diagnostics and files
   bool restarted = false;          // continued from a checkpoint: t = 0 is not recorded again
+  double box0 = 0;                 // volume (2D: area) of the density box at t = 0 (box strain)
+  PetscInt last_monitor_step = -1; // last progress line
+  // The contact solve (MDi), apart from the GB integrals: totals over the run, and for
+  // -displacement both the largest RRMSE per dimension (NaN where it is undefined throughout).
+  double time_lsqr = 0, time_linear = 0;
+  PetscInt lsqr_iterations = 0;
+  std::array<double, 3> rrmse_max = {NAN, NAN, NAN};
+  // Touching pairs at the last series row, to log contacts that open or close.
+  std::vector<std::pair<PetscInt, PetscInt>> contact_pairs;
+  bool have_contact_pairs = false;
+  // The settings that made the run (option name, value as given or default): a restart
+  // refuses a checkpoint written with other physics (checkpoint.hpp).
+  std::vector<std::pair<std::string, std::string>> settings;
 };
 
 // Creates the TS on the grid's DMDA, applies -ts_* options (default: forward Euler with the
@@ -77,5 +94,13 @@ PetscErrorCode stepper_destroy(Stepper* s);
 
 // Diagnostics and (if due or forced) output of the current state.
 PetscErrorCode stepper_record(Stepper* s, Vec U, PetscInt step, double t, bool force);
+
+// The time scheme's settings (TS type and the scheme options given) appended to s->settings,
+// which a checkpoint stores (after stepper_setup).
+PetscErrorCode stepper_scheme_settings(Stepper* s);
+
+// End-of-run summary: where the wall time went (fields, grain velocities and, apart, the
+// contact solve), and for -displacement both the RRMSE per dimension and each method's time.
+PetscErrorCode stepper_summary(const Stepper& s, double wall);
 
 }  // namespace pfs

@@ -5,6 +5,7 @@
 //   MDi     per-boundary vacancy absorption → displacement jumps Δu_ab → C u = Δu → v = u/Δt
 //   imposed a constant velocity for every grain (-test_velocity; tests of the advection)
 #pragma once
+#include <cmath>
 #include <istream>
 #include <memory>
 #include <string>
@@ -30,9 +31,12 @@ struct MotionReport {
   double max_speed = 0;       // max |v_g|
   double limit_factor = 1;    // MDi: factor applied to u by the displacement limit (1: none)
   PetscInt contacts = 0;
-  std::array<double, 3> rrmse = {0, 0, 0};  // -displacement both: LSQR vs linear fit
+  std::array<double, 3> rrmse = {NAN, NAN, NAN};  // -displacement both: LSQR vs linear fit (NaN: undefined)
   PetscInt lsqr_iterations = 0;
+  double lsqr_seconds = 0;    // wall time of the contact solve by KSPLSQR (all dimensions)
+  double linear_seconds = 0;  // ... and by the linear fit
   PetscInt remapped = 0;      // grains moved to another slot
+  std::string failure;        // non-empty: the run cannot go on (e.g. slot-mates touch)
 };
 
 class GrainMotion {

@@ -49,5 +49,10 @@ s = series[0]
 print("51 grains: density", np.round(s["density"], 6), "contacts", s["contacts"], "coordination",
       np.round(s["coordination"], 3), "of", s["coord_grains"], "inner grains")
 expect(np.all(s["grains"] == 51), "every grain labels cells")
+# A packing has no first and last grain: no two-grain strain, but the density box's strain.
+expect(np.all(np.isnan(s["strain"])) and np.all(np.isnan(s["rigid_strain"])),
+       "packing: the first/last-grain strain is not reported (nan)")
+expect(s["box_strain"][0] == 0 and np.all(np.isfinite(s["box_strain"])),
+       f"packing: box strain reported from 0 ({s['box_strain']})")
 expect(np.all(s["coordination"] > 1) and np.all(s["coordination"] < 14), "coordination within (1, 14)")
 common.finish()
