@@ -38,30 +38,7 @@ PetscInt AdvectionField::find_owner(PetscInt cell, int s) const {
 double advective_divergence(const Grid& g, const Box& b, const Stencil& st,
                             const AdvectionField& a, int s, const double* q, int stride,
                             PetscInt i, PetscInt j, PetscInt k) {
-  const PetscInt c = b.gindex(i, j, k), ijk[3] = {i, j, k};
-  double div = 0;
-  for (int d = 0; d < g.dim; ++d) {
-    const PetscInt e = st.stride(d);
-    // The two faces of the cell in direction d: towards −d (sign −1) and +d (sign +1).
-    for (int side = -1; side <= 1; side += 2) {
-      const PetscInt nb_index = ijk[d] + side;
-      if (nb_index < 0 || nb_index >= g.N[d]) continue;  // zero flux through the boundary
-      const PetscInt lo = side < 0 ? c - e : c, hi = side < 0 ? c : c + e;  // lo → hi along +d
-      const PetscInt lo_idx = side < 0 ? ijk[d] - 1 : ijk[d];
-      const double vf = 0.5 * (a.v(lo, s)[d] + a.v(hi, s)[d]);
-      if (vf == 0.0) continue;
-      double qf;
-      if (vf > 0) {
-        const bool has = lo_idx - 1 >= 0;
-        qf = face_value(has ? q[(lo - e) * stride] : 0.0, q[lo * stride], q[hi * stride], has, a.limiter);
-      } else {
-        const bool has = lo_idx + 2 < g.N[d];
-        qf = face_value(has ? q[(hi + e) * stride] : 0.0, q[hi * stride], q[lo * stride], has, a.limiter);
-      }
-      div += side * vf * qf;
-    }
-  }
-  return div / g.dx;
+  return advective_divergence_of(g, b, st, a, s, [&](PetscInt c) { return q[c * stride]; }, i, j, k);
 }
 
 }  // namespace pfs

@@ -8,110 +8,22 @@ namespace pfs {
 
 void cell_forces(const CellCache& cc, PetscInt cell, const FaceNeighbours& f, const int* active,
                  int na, double dx, const ModelParams& m, double* force) {
-  const int n = cc.n;
-  const double* pc = cc.phases(cell);
-  double grad[64];
-  std::vector<double> big;
-  double* gr = grad;
-  if (n > 64) {
-    big.assign(n, 0.0);
-    gr = big.data();
+  std::vector<double> vals(static_cast<size_t>(na) * (1 + f.count)), grad(na);
+  const double* pn[6];
+  for (int i = 0; i < na; ++i) vals[i] = cc.phases(cell)[active[i]];
+  for (int q = 0; q < f.count; ++q) {
+    double* v = &vals[static_cast<size_t>(q + 1) * na];
+    for (int i = 0; i < na; ++i) v[i] = cc.phases(f.idx[q])[active[i]];
+    pn[q] = v;
   }
-  for (int i = 0; i < na; ++i) gr[active[i]] = 0.0;
-  for (int q = 0; q < f.count; ++q)
-    model::face_energy_grad_add(pc, cc.phases(f.idx[q]), active, na, dx, m, gr);
-  const model::CellSums sums = model::cell_sums_listed(pc, active, na, m, cc.mu[cell]);
-  for (int i = 0; i < na; ++i) {
-    const int a = active[i];
-    force[i] = -m.eps * gr[a] - model::dw_fast(pc, sums, m, a) / m.eps -
-               model::chem_force_fast(pc, sums, a);
-  }
-}
-
-// Advection of the slots at one cell, outside λ (MODEL.md §3): where the vapour is active it
-// takes the opposite of the grains' sum (it is derived, so that happens by itself); where it
-// is not, the grains' mean is removed so that Σφ stays 1.
-void advect_cell(const Grid& g, const Box& b, const Stencil& st, const AdvectionField& adv,
-                 const CellCache& cc, PetscInt c, const int* active, int na, PetscInt i,
-                 PetscInt j, PetscInt k, double* a_s) {
-  const int K = g.K, n = K + 1;
-  // A slot zero at the cell and its face neighbours has zero face values (the limiters vanish
-  // at a zero slope), so only the active slots are computed.
-  for (int s = 0; s < K; ++s) a_s[s] = 0.0;
-  for (int q = 0; q < na; ++q)
-    if (!model::is_vapour(active[q])) {
-      const int s = active[q] - 1;
-      a_s[s] = advective_divergence(g, b, st, adv, s, &cc.phase[1 + s], n, i, j, k);
-    }
-  (void)c;
-  bool vapour_active = false;
-  double mean = 0;
-  int grains = 0;
-  for (int q = 0; q < na; ++q) {
-    if (model::is_vapour(active[q])) vapour_active = true;
-    else {
-      mean += a_s[active[q] - 1];
-      ++grains;
-    }
-  }
-  if (vapour_active || grains == 0) return;
-  mean /= grains;
-  for (int q = 0; q < na; ++q) a_s[active[q] - 1] -= mean;
+  model::listed_forces(vals.data(), pn, f.count, active, na, cc.mu[cell], 1.0 / dx, m, grad.data(),
+                       force);
 }
 
 PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, RhsWork* w,
                             const AdvectionField* adv, bool diffusion) {
   PetscFunctionBeginUser;
-  Box b;
-  PetscCall(grid_box(g, &b));
-  const PetscScalar* u;
-  PetscScalar* fa;
-  PetscCall(VecGetArrayRead(Uloc, &u));
-  PetscCall(VecGetArray(F, &fa));
-  const bool advect = adv && adv->active;
-  w->cache.want_h = advect;
-  fill_cell_cache(g, b, m, u, &w->cache);
-  const CellCache& cc = w->cache;
-  const Stencil st(g, b);
-  const int K = g.K, n = K + 1, dof = g.dof();
-  std::vector<int> active(n);
-  std::vector<double> force(n), adv_phi(K);
-  const double inv_dx2 = 1.0 / (g.dx * g.dx);
-  for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
-    for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
-      for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
-        const PetscInt c = b.gindex(i, j, k);
-        PetscScalar* out = fa + b.oindex(i, j, k) * dof;
-        const FaceNeighbours f = st.faces(i, j, k);
-        for (int s = 0; s < K; ++s) out[g.slot(s)] = 0.0;
-        // Phase fields: forces, minus their mean over the active phases (λ), over τε.
-        const int na = active_phases(cc, c, f, active.data());
-        if (na > 1) {
-          cell_forces(cc, c, f, active.data(), na, g.dx, m, force.data());
-          double lambda = 0;
-          for (int q = 0; q < na; ++q) lambda += force[q];
-          lambda /= na;
-          const double inv_te = 1.0 / (model::tau(cc.phases(c), active.data(), na, m) * m.eps);
-          for (int q = 0; q < na; ++q)
-            if (!model::is_vapour(active[q]))
-              out[g.slot(active[q] - 1)] = (force[q] - lambda) * inv_te;
-        }
-        // Solid amount: ∂c/∂t = ∇·(M∇μ) as a sum of face fluxes, so ∫c is exact.
-        out[g.conc()] = diffusion ? solid_diffusion(cc, c, f, inv_dx2) : 0.0;
-        if (advect) {
-          advect_cell(g, b, st, *adv, cc, c, active.data(), na, i, j, k, adv_phi.data());
-          for (int s = 0; s < K; ++s) out[g.slot(s)] -= adv_phi[s];
-          // The solid moves with its grains: J = Σ h_s v_s (the excess form, MODEL.md §3).
-          // h_s is zero wherever φ_s is: the same active slots.
-          for (int q = 0; q < na; ++q)
-            if (!model::is_vapour(active[q])) {
-              const int s = active[q] - 1;
-              out[g.conc()] -= advective_divergence(g, b, st, *adv, s, &cc.hslot[s], K, i, j, k);
-            }
-        }
-      }
-  PetscCall(VecRestoreArrayRead(Uloc, &u));
-  PetscCall(VecRestoreArray(F, &fa));
+  PetscCall(rhs_sweep(g, m, Uloc, F, &w->sweep, adv, diffusion));
   PetscFunctionReturn(0);
 }
 

@@ -234,4 +234,125 @@ inline void face_energy_grad_add(const double* pc, const double* pn, const int* 
   }
 }
 
+// ---- The same terms on value lists (the fused sweep, sweep.hpp) ---------------------------
+// A cell's phases as a short list: list[i] is a phase index (ascending, so the vapour, index
+// 0, comes first when present) and vals[i] its value. Phases off the list are zero, and a zero
+// phase adds exactly nothing to any of these sums.
+
+// Σ over pairs i<j of v_i v_j without the cancellation of ½((Σv)² − Σv²) (a bulk cell with
+// a tiny second phase would lose 6 digits to it): a running suffix sum, all terms ≥ 0.
+inline double pair_sum(const double* v, int n) {
+  double pairs = 0, suffix = 0;
+  for (int i = n - 1; i >= 0; --i) {
+    pairs += v[i] * suffix;
+    suffix += v[i];
+  }
+  return pairs;
+}
+
+// τ(φ) of tau() over the listed phases in O(n): γ and τ take two values (pairs with the
+// vapour, grain pairs), so Σ τ_ab φ_aφ_b = τ_s φ_V Σ_grains φ + τ_gb Σ_{grain pairs} φφ.
+inline double tau_listed(const double* vals, const int* list, int n, const ModelParams& m) {
+  if (n < 2) return m.tau_s;
+  const bool v = is_vapour(list[0]);
+  const double* g = vals + (v ? 1 : 0);
+  const int ng = n - (v ? 1 : 0);
+  double sg = 0;
+  for (int i = 0; i < ng; ++i) sg += g[i];
+  const double vp = v ? vals[0] * sg : 0.0, gp = pair_sum(g, ng);
+  const double den = vp + gp;
+  if (den > 1e-12) return (m.tau_s * vp + m.tau_gb * gp) / den;
+  // No overlapping pair at the cell: the plain mean over the listed pairs (tau()).
+  const double npairs = 0.5 * n * (n - 1), nv = v ? n - 1 : 0;
+  return (m.tau_s * nv + m.tau_gb * (npairs - nv)) / npairs;
+}
+
+// Largest γ over the listed pairs (n ≥ 2).
+inline double gamma_max_listed(const int* list, int n, const ModelParams& m) {
+  const bool v = is_vapour(list[0]);
+  const double gs = v ? m.gamma_s : 0.0, gg = (n - (v ? 1 : 0)) >= 2 ? m.gamma_gb : 0.0;
+  return gs > gg ? gs : gg;
+}
+
+// ∂a_f/∂φ_{c,a} of face_energy_grad_add for the listed phases in O(n): with m = face mean,
+// g = face-normal difference and the grain sums S_gg = Σg², S_mg = Σmg, S_mm = Σm²,
+// Σ_{b grain ≠ a} q_ab(½g_b + m_b/Δx) = m_a P − g_a Q (the b = a term is zero), with
+// P = ½S_gg + S_mg/Δx, Q = ½S_mg + S_mm/Δx; the vapour pairs add γ_s q_aV(½g_V + m_V/Δx) and
+// the vapour's own derivative is 2γ_s(m_V P − g_V Q). pc/pn: the two sides' values.
+inline void face_grad_add_listed(const double* pc, const double* pn, const int* list, int n,
+                                 double inv_dx, const ModelParams& m, double* grad) {
+  const int g0 = is_vapour(list[0]) ? 1 : 0;
+  double Sgg = 0, Smg = 0, Smm = 0;
+  for (int i = g0; i < n; ++i) {
+    const double mi = 0.5 * (pc[i] + pn[i]), gi = (pn[i] - pc[i]) * inv_dx;
+    Sgg += gi * gi;
+    Smg += mi * gi;
+    Smm += mi * mi;
+  }
+  const double P = 0.5 * Sgg + Smg * inv_dx, Q = 0.5 * Smg + Smm * inv_dx;
+  const double two_gb = 2.0 * m.gamma_gb, two_s = 2.0 * m.gamma_s;
+  if (g0 == 0) {
+    for (int i = 0; i < n; ++i) {
+      const double mi = 0.5 * (pc[i] + pn[i]), gi = (pn[i] - pc[i]) * inv_dx;
+      grad[i] += two_gb * (mi * P - gi * Q);
+    }
+    return;
+  }
+  const double mv = 0.5 * (pc[0] + pn[0]), gv = (pn[0] - pc[0]) * inv_dx;
+  const double pv = 0.5 * gv + mv * inv_dx;
+  grad[0] += two_s * (mv * P - gv * Q);
+  for (int i = 1; i < n; ++i) {
+    const double mi = 0.5 * (pc[i] + pn[i]), gi = (pn[i] - pc[i]) * inv_dx;
+    grad[i] += two_gb * (mi * P - gi * Q) + two_s * (mi * gv - mv * gi) * pv;
+  }
+}
+
+// cell_sums_listed, dw_fast and chem_force_fast on value lists (vals aligned with list).
+inline CellSums cell_sums_values(const double* vals, const int* list, int n, const ModelParams& m,
+                                 double mu) {
+  CellSums c;
+  double sq = 0;
+  for (int i = 0; i < n; ++i) {
+    c.s.s1 += vals[i];
+    sq += vals[i] * vals[i];
+  }
+  c.s.s2 = 0.5 * (c.s.s1 * c.s.s1 - sq);
+  c.psi_v = psi(m, kVapour, mu);
+  c.psi_s = psi(m, 1, mu);
+  for (int i = 0; i < n; ++i) {
+    const double pb = 2.0 * (is_vapour(list[i]) ? c.psi_v : c.psi_s) * vals[i];
+    c.T += pb * (c.s.s1 - vals[i]);
+    c.U += pb;
+  }
+  return c;
+}
+inline double dw_value(double pa, bool vapour, double phi_v, const CellSums& c, const ModelParams& m) {
+  const double lin = vapour ? m.gamma_s * (c.s.s1 - phi_v)
+                            : m.gamma_s * phi_v + m.gamma_gb * (c.s.s1 - phi_v - pa);
+  return 16.0 / (M_PI * M_PI) * lin + m.gamma_triple * pairs_without(c.s, pa);
+}
+inline double chem_force_value(double pa, bool vapour, const CellSums& c) {
+  const double psa = vapour ? c.psi_v : c.psi_s;
+  const double self = psa * (6 * pa - 6 * pa * pa + 2 * pairs_without(c.s, pa));
+  return self + (c.T - 2 * psa * pa * (c.s.s1 - pa)) - pa * (c.U - 2 * psa * pa);
+}
+
+// Forces −δΩ/δφ (before λ) of the listed phases at one cell: its values pc and the values of
+// its nf face neighbours pn[q], all aligned with the list; μ the cell's chemical potential.
+// `grad` is scratch of n doubles. The same forces as the pairwise cell_forces (rhs.hpp).
+inline void listed_forces(const double* pc, const double* const* pn, int nf, const int* list, int n,
+                          double mu, double inv_dx, const ModelParams& m, double* grad,
+                          double* force) {
+  for (int i = 0; i < n; ++i) grad[i] = 0.0;
+  for (int q = 0; q < nf; ++q) face_grad_add_listed(pc, pn[q], list, n, inv_dx, m, grad);
+  const CellSums sums = cell_sums_values(pc, list, n, m, mu);
+  const bool v = is_vapour(list[0]);
+  const double phi_v = v ? pc[0] : 0.0, inv_eps = 1.0 / m.eps;
+  for (int i = 0; i < n; ++i) {
+    const bool vi = is_vapour(list[i]);
+    force[i] = -m.eps * grad[i] - dw_value(pc[i], vi, phi_v, sums, m) * inv_eps -
+               chem_force_value(pc[i], vi, sums);
+  }
+}
+
 }  // namespace pfs::model

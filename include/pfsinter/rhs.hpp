@@ -6,15 +6,18 @@
 #include "pfsinter/grid.hpp"
 #include "pfsinter/params.hpp"
 #include "pfsinter/stencil.hpp"
+#include "pfsinter/sweep.hpp"
 
 namespace pfs {
 
 struct RhsWork {
-  CellCache cache;
+  CellCache cache;  // the full per-cell cache of the passes that still use one (IMEX, energies)
+  SweepWork sweep;  // the ring of the sweeps (sweep.hpp)
 };
 
 // Forces −δΩ/δφ_a (before the Lagrange multiplier) at one cell: the exact gradient of the
 // discrete grand potential Ω = ΔV[Σ_faces ε a_f + Σ_cells (w/ε + Σ h_b ψ_b(μ))] at fixed μ.
+// The cache's values gathered for model::listed_forces, the function the sweeps call.
 void cell_forces(const CellCache& cc, PetscInt cell, const FaceNeighbours& f, const int* active,
                  int nactive, double dx, const ModelParams& m, double* force);
 
@@ -31,8 +34,8 @@ inline double solid_diffusion(const CellCache& cc, PetscInt c, const FaceNeighbo
   return dc * inv_dx2;
 }
 
-// dU/dt from the ghosted local state Uloc into the global vector F. `adv` carries the
-// grains' velocities (nullptr or inactive: no advection, the DO model). With
+// dU/dt from the ghosted local state Uloc into the global vector F (rhs_sweep). `adv` carries
+// the grains' velocities (nullptr or inactive: no advection, the DO model). With
 // `diffusion = false` the μ diffusion of c is left out (it is the implicit part of IMEX).
 PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, RhsWork* w,
                             const AdvectionField* adv = nullptr, bool diffusion = true);
