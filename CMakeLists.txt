@@ -6,7 +6,15 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+# -O3 -march=native: vector units and FMA of the machine that builds (the kernel is arithmetic-
+# bound). PFS_PORTABLE=ON builds for any x86-64 (or other) CPU of the architecture instead.
+# Never -ffast-math: the non-finite checks of the step need IEEE arithmetic.
+option(PFS_PORTABLE "build without -march=native (a binary for other machines)" OFF)
+if(PFS_PORTABLE)
+  set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+else()
+  set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=native -DNDEBUG")
+endif()
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PETSC REQUIRED IMPORTED_TARGET PETSc)
@@ -27,6 +35,8 @@ add_library(pfsinter_lib
   src/scene.cpp
   src/scene_packing.cpp
   src/stencil.cpp
+  src/sweep.cpp
+  src/ts_fused.cpp
   src/rhs.cpp
   src/advection.cpp
   src/velocity.cpp

@@ -8,14 +8,16 @@
 #include "pfsinter/imex.hpp"
 #include "pfsinter/options.hpp"
 #include "pfsinter/projection.hpp"
+#include "pfsinter/ts_fused.hpp"
 
 namespace pfs {
 
 namespace {
 
-// -test_nan_step: a NaN in the right-hand side of the middle cell (on its owner rank).
-PetscErrorCode inject_nan(Stepper* s, TS ts, Vec F) {
+// -test_nan_step: whether this evaluation gets the NaN (once, or at every attempt and later).
+PetscErrorCode nan_due(Stepper* s, TS ts, bool* due) {
   PetscFunctionBeginUser;
+  *due = false;
   if (s->run.test_nan_step < 0) PetscFunctionReturn(0);
   PetscInt step;
   PetscCall(TSGetStepNumber(ts, &step));
@@ -23,6 +25,16 @@ PetscErrorCode inject_nan(Stepper* s, TS ts, Vec F) {
       (s->nan_injected && !s->run.test_nan_repeat))
     PetscFunctionReturn(0);
   s->nan_injected = true;
+  *due = true;
+  PetscFunctionReturn(0);
+}
+
+// -test_nan_step: a NaN in the right-hand side of the middle cell (on its owner rank).
+PetscErrorCode inject_nan(Stepper* s, TS ts, Vec F) {
+  PetscFunctionBeginUser;
+  bool due;
+  PetscCall(nan_due(s, ts, &due));
+  if (!due) PetscFunctionReturn(0);
   Box b;
   PetscCall(grid_box(*s->grid, &b));
   const PetscInt mid[3] = {s->grid->N[0] / 2, s->grid->N[1] / 2, s->grid->N[2] / 2};
@@ -99,6 +111,25 @@ PetscErrorCode rhs_callback(TS ts, PetscReal, Vec U, Vec F, void* ctx) {
   PetscFunctionReturn(0);
 }
 
+// The fused step (ts_fused.hpp): one sweep from the ghosted start of the step into U.
+PetscErrorCode fused_step_callback(TS ts, Vec U, double dt, void* ctx) {
+  PetscFunctionBeginUser;
+  auto* s = static_cast<Stepper*>(ctx);
+  const double t0 = MPI_Wtime();
+  SweepExtras x;
+  bool due;
+  PetscCall(nan_due(s, ts, &due));
+  if (due) {
+    x.nan_cell = true;
+    for (int d = 0; d < 3; ++d) x.nan_ijk[d] = d < s->grid->dim ? s->grid->N[d] / 2 : 0;
+  }
+  const AdvectionField* adv = (s->motion && s->motion->moves()) ? &s->motion->field() : nullptr;
+  PetscCall(fused_euler_step(*s->grid, s->model, s->Uloc, U, dt, &s->work.sweep, adv, x, &s->trial));
+  ++s->rhs_calls;
+  s->time_fields += MPI_Wtime() - t0;
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode ifunction_callback(TS, PetscReal, Vec U, Vec Udot, Vec F, void* ctx) {
   PetscFunctionBeginUser;
   auto* s = static_cast<Stepper*>(ctx);
@@ -161,6 +192,19 @@ PetscErrorCode check_state(Stepper* s, Vec U, std::string* what) {
   PetscFunctionReturn(0);
 }
 
+// The same verdict for a fused step, from its sweep's reductions.
+void sweep_problem(const Stepper* s, std::string* what) {
+  what->clear();
+  char buf[160];
+  if (s->trial.nonfinite > 0) {
+    *what = "non-finite values";
+  } else if (s->trial.max_violation > s->run.reject_violation) {
+    std::snprintf(buf, sizeof buf, "simplex left by %.3g > -reject_violation %g",
+                  s->trial.max_violation, s->run.reject_violation);
+    *what = buf;
+  }
+}
+
 // Stage check of rk / arkimex: a bad stage makes PETSc retry the step with a smaller one.
 PetscErrorCode stage_check(TS ts, PetscReal, Vec Y, PetscBool* accept) {
   PetscFunctionBeginUser;
@@ -184,11 +228,18 @@ PetscErrorCode pre_step(TS ts) {
   PetscCall(TSGetTime(ts, &t));
   PetscCall(TSGetTimeStep(ts, &proposed));
   PetscCall(TSGetStepNumber(ts, &s->step_prev));
-  PetscCall(VecCopy(U, s->Ugood));
+  if (!s->fused) PetscCall(VecCopy(U, s->Ugood));
   s->t_prev = t;
-  PetscCall(DMGlobalToLocal(s->grid->da, U, INSERT_VALUES, s->Uloc));
-  PetscCall(stable_step(*s->grid, s->model, s->Uloc, s->run.dt_factor, s->run.ts_max_dt, &s->work,
-                        &s->last, s->imex, s->run.imex_diffusion_factor));
+  // The fused step's sweep reduced the state it wrote: its stable step costs no pass.
+  bool scattered = false;
+  if (s->fused && s->have_red) {
+    s->last = stable_step_from(*s->grid, s->red, s->run.dt_factor, s->run.ts_max_dt);
+  } else {
+    PetscCall(DMGlobalToLocal(s->grid->da, U, INSERT_VALUES, s->Uloc));
+    scattered = true;
+    PetscCall(stable_step(*s->grid, s->model, s->Uloc, s->run.dt_factor, s->run.ts_max_dt, &s->work,
+                          &s->last, s->imex, s->run.imex_diffusion_factor));
+  }
   double dt = s->last.dt;
   if (!(dt > 0) || !std::isfinite(dt)) {
     s->failure = "the computed stable step is not positive and finite (state corrupted?)";
@@ -227,6 +278,7 @@ PetscErrorCode pre_step(TS ts) {
       const double t0 = MPI_Wtime();
       PetscCall(s->motion->update(*s->grid, s->model, U, s->Uloc, dt * mp.interval,
                                   &s->motion_report));
+      scattered = true;  // the update leaves the (remapped) U in Uloc
       s->time_motion += MPI_Wtime() - t0;
       if (!s->motion_report.failure.empty()) {
         // The state at the start of this step is good: write it, then stop.
@@ -263,13 +315,16 @@ PetscErrorCode pre_step(TS ts) {
   }
   s->last.dt = dt;
   PetscCall(TSSetTimeStep(ts, dt));
+  // The fused step sweeps from Uloc and keeps it for a rollback.
+  if (s->fused && !scattered) PetscCall(DMGlobalToLocal(s->grid->da, U, INSERT_VALUES, s->Uloc));
   PetscFunctionReturn(0);
 }
 
 // Restores the state of the start of the step: a rejected step leaves no trace.
 PetscErrorCode roll_back(Stepper* s, TS ts, Vec U) {
   PetscFunctionBeginUser;
-  PetscCall(VecCopy(s->Ugood, U));
+  if (s->fused) PetscCall(fused_restore(*s->grid, s->Uloc, U));
+  else PetscCall(VecCopy(s->Ugood, U));
   PetscCall(TSSetTime(ts, s->t_prev));
   PetscCall(TSSetStepNumber(ts, s->step_prev));
   PetscCall(TSRestartStep(ts));
@@ -329,7 +384,8 @@ PetscErrorCode post_step(TS ts) {
     s->petsc_rejections = inner;
   }
   std::string what;
-  PetscCall(check_state(s, U, &what));
+  if (s->fused) sweep_problem(s, &what);  // found by the sweep, no pass
+  else PetscCall(check_state(s, U, &what));
   if (!what.empty()) {
     ++s->rejections;
     ++s->total_rejections;
@@ -352,7 +408,13 @@ PetscErrorCode post_step(TS ts) {
   s->reject_scale = std::min(1.0, s->reject_scale * 1.1);
   s->last.dt = t - s->t_prev;  // the step taken (PETSc may have cut it inside the step)
   double viol;
-  PetscCall(project_simplex(*s->grid, U, &viol));
+  if (s->fused) {  // projected in the sweep, which also reduced the new state
+    viol = s->trial.max_violation;
+    s->red = s->trial;
+    s->have_red = true;
+  } else {
+    PetscCall(project_simplex(*s->grid, U, &viol));
+  }
   if (s->motion) s->motion->advance(s->last.dt);
   s->max_violation = std::max(s->max_violation, viol);
   // The projection changed the solution: multistep or FSAL schemes must not reuse stages.
@@ -375,7 +437,7 @@ PetscErrorCode stepper_setup(Stepper* s) {
   PetscFunctionBeginUser;
   MPI_Comm comm = PetscObjectComm((PetscObject)s->grid->da);
   PetscCall(DMCreateLocalVector(s->grid->da, &s->Uloc));
-  PetscCall(DMCreateGlobalVector(s->grid->da, &s->Ugood));
+  PetscCall(ts_fused_register());
   PetscCall(TSCreate(comm, &s->ts));
   PetscCall(TSSetDM(s->ts, s->grid->da));
   PetscCall(TSSetProblemType(s->ts, TS_NONLINEAR));
@@ -410,6 +472,15 @@ PetscErrorCode stepper_setup(Stepper* s) {
   for (const char* o : {"-ts_rk_type", "-ts_ssp_type", "-ts_ssp_nstages", "-ts_arkimex_type"}) {
     PetscBool has;
     PetscCall(PetscOptionsHasName(nullptr, nullptr, o, &has));
+  }
+  // Forward Euler is the fused step, unless -test_noise asks for noise on every slot's rate
+  // (the general path: it makes every slot active everywhere).
+  if (!std::strcmp(type, TSEULER) && s->run.test_noise <= 0) {
+    PetscCall(TSSetType(s->ts, kTSFusedEuler));
+    PetscCall(ts_fused_set_step(s->ts, fused_step_callback, s));
+    s->fused = true;
+  } else {
+    PetscCall(DMCreateGlobalVector(s->grid->da, &s->Ugood));
   }
   PetscCall(TSSetRHSFunction(s->ts, nullptr, rhs_callback, s));
   if (s->imex) {
@@ -482,7 +553,7 @@ PetscErrorCode stepper_scheme_settings(Stepper* s) {
   PetscFunctionBeginUser;
   TSType type;
   PetscCall(TSGetType(s->ts, &type));
-  s->settings.emplace_back("ts_type", type);
+  s->settings.emplace_back("ts_type", s->fused ? TSEULER : type);  // the fused step is Euler
   for (const char* o : {"-ts_rk_type", "-ts_ssp_type", "-ts_ssp_nstages", "-ts_arkimex_type",
                         "-ts_adapt_type"}) {
     char buf[256] = {0};

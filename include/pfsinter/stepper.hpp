@@ -55,7 +55,13 @@ struct Stepper {
   bool imex = false;              // -ts_type arkimex: diffusion implicit
   bool adaptive = false;          // a TSAdapt other than none proposes the step
   Mat J = nullptr;                // IMEX Jacobian (c–c coupling and the slots' diagonal)
-  Vec Ugood = nullptr;            // state at the start of the step (rollback)
+  // -ts_type euler runs the fused step (ts_fused.hpp): one sweep, the start of the step kept
+  // in Uloc for a rollback, and the next stable step from the sweep's reductions.
+  bool fused = false;
+  StepReductions red;             // of the state at the start of the step (the last accepted)
+  bool have_red = false;          // false: compute them (first step, restart)
+  StepReductions trial;           // of the step just swept
+  Vec Ugood = nullptr;            // other types: state at the start of the step (rollback)
   double t_prev = 0;              // its time
   PetscInt step_prev = 0;         // its step number
   double reject_scale = 1;        // cut of the step after rejections, recovers by 1.1 a step
