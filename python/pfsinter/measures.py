@@ -70,35 +70,72 @@ def cell_centres(shape, dx):
     return grids[::-1]  # arrays are (z,) y, x: coordinate x is the last axis
 
 
-def grain_barycentres(fields, dx):
-    """{label: (x, y[, z])}: φ-weighted barycentre of each grain of the label map.
-
-    Every cell's φ of a slot counts for the nearest grain of that slot, so diffuse
-    interfaces are included (slot-mates are further apart than two interface widths).
-    With a grain-id field, the weight is h_S inside each grain's label region.
-    """
-    labels, slot_of = label_map(fields)
-    coords = cell_centres(labels.shape, dx)
+def grain_fields(fields, labels=None, slot_of=None):
+    """{label: (box, φ_g)}: each grain's own diffuse field, φ of its slot on the connected
+    support (φ > 0) that holds the grain, cut to that support's bounding box (a tuple of
+    slices into the arrays). Slot-mates are kept two interface widths apart, so each support
+    holds one grain; where two touch, each cell goes to the nearest of them.
+    With a grain-id field: the solid fraction 1 − φ_V, each cell to the nearest grain label."""
+    if labels is None:
+        labels, slot_of = label_map(fields)
     out = {}
     if slot_of is None:
+        solid = 1.0 - fields["phi_vapour"]
+        _, idx = ndimage.distance_transform_edt(labels == 0, return_indices=True)
+        nearest = labels[tuple(idx)]
+        for g, box in enumerate(ndimage.find_objects(nearest), start=1):
+            if box is not None:
+                out[g] = (box, np.where(nearest[box] == g, solid[box], 0.0))
+        return out
+    label_boxes = ndimage.find_objects(labels)
+    for s, name in enumerate(slot_names(fields)):
+        phi = fields[name]
+        support, _ = ndimage.label(phi > 0)
+        boxes = ndimage.find_objects(support)
+        held = {}  # support component → the grains in it
+        for g in np.nonzero(slot_of == s)[0]:
+            lb = label_boxes[g - 1]
+            c = int(support[lb][labels[lb] == g][0])  # a grain's cells all lie in one support
+            held.setdefault(c, []).append(int(g))
+        for c, gs in held.items():
+            box = boxes[c - 1]
+            part = np.where(support[box] == c, phi[box], 0.0)
+            if len(gs) == 1:
+                out[gs[0]] = (box, part)
+                continue
+            lb = labels[box]
+            _, idx = ndimage.distance_transform_edt(~np.isin(lb, gs), return_indices=True)
+            nearest = lb[tuple(idx)]
+            for g in gs:
+                out[g] = (box, np.where(nearest == g, part, 0.0))
+    return out
+
+
+def _box_origin(box, dx):
+    """Length coordinates (x, y[, z]) of index 0 of a box: arrays are (z,) y, x."""
+    return np.array([sl.start for sl in box][::-1], dtype=float) * dx
+
+
+def _barycentre(box, w, dx):
+    coords = cell_centres(w.shape, dx)
+    return _box_origin(box, dx) + np.array([(c * w).sum() / w.sum() for c in coords])
+
+
+def grain_barycentres(fields, dx):
+    """{label: (x, y[, z])}: barycentre of each grain weighted with its own φ (grain_fields),
+    so diffuse interfaces are included. With a grain-id field, the weight is h_S inside each
+    grain's label region."""
+    labels, slot_of = label_map(fields)
+    if slot_of is None:
+        coords = cell_centres(labels.shape, dx)
         w = solid_weight(fields)
+        out = {}
         for g in np.unique(labels[labels > 0]):
             m = labels == g
             out[int(g)] = np.array([(c[m] * w[m]).sum() / w[m].sum() for c in coords])
         return out
-    names = slot_names(fields)
-    for s, name in enumerate(names):
-        mine = np.nonzero(slot_of == s)[0]
-        if mine.size == 0:
-            continue
-        region = np.isin(labels, mine)
-        _, idx = ndimage.distance_transform_edt(~region, return_indices=True)
-        nearest = labels[tuple(idx)]
-        phi = fields[name]
-        for g in mine:
-            w = np.where(nearest == g, phi, 0.0)
-            out[int(g)] = np.array([(c * w).sum() / w.sum() for c in coords])
-    return out
+    return {g: _barycentre(box, phi, dx)
+            for g, (box, phi) in grain_fields(fields, labels, slot_of).items()}
 
 
 def end_grains(bary):
@@ -207,30 +244,36 @@ def german_coordination(f):
     return 2.0 + 11.0 * np.asarray(f) ** 2
 
 
-def _section_size(solid, centre, normal, dx, half_width):
-    """Size of the solid's connected section through `centre` normal to `normal`: length
-    (2D, between the interpolated 0.5 crossings) or area (3D, sampled at Δx/4) of the part
-    where the solid fraction 1 − φ_V ≥ 0.5."""
-    d = solid.ndim
+def _sample(field, pts, dx):
+    """Linear interpolation of a cell-centred field at points (x, y[, z]) in length units
+    relative to the field's index 0; 0 outside."""
+    # map_coordinates wants array-index order: (z,) y, x, at cell centres (i + ½)Δx.
+    idx = [pts[:, k] / dx - 0.5 for k in reversed(range(field.ndim))]
+    return ndimage.map_coordinates(field, idx, order=1, cval=0.0)
+
+
+def _section_size(field, centre, normal, dx, half_width):
+    """Size of the connected section through `centre` normal to `normal` of the part where
+    `field` ≥ 0.5: length (2D, between the interpolated 0.5 crossings) or area (3D, sampled
+    at Δx/4)."""
+    d = field.ndim
     h = 0.25 * dx
     n = int(np.ceil(half_width / h))
     s = np.arange(-n, n + 1) * h
     normal = normal / np.linalg.norm(normal)
     if d == 2:
         t = np.array([-normal[1], normal[0]])
-        pts = [centre + si * t for si in s]
+        pts = centre + s[:, None] * t
         shape = (s.size,)
     else:
         a = np.array([1.0, 0, 0]) if abs(normal[0]) < 0.9 else np.array([0, 1.0, 0])
         t1 = np.cross(normal, a)
         t1 /= np.linalg.norm(t1)
         t2 = np.cross(normal, t1)
-        pts = [centre + si * t1 + sj * t2 for si in s for sj in s]
+        si, sj = np.meshgrid(s, s, indexing="ij")
+        pts = centre + si.reshape(-1, 1) * t1 + sj.reshape(-1, 1) * t2
         shape = (s.size, s.size)
-    pts = np.array(pts)
-    # map_coordinates wants array-index order: (z,) y, x, at cell centres (i + ½)Δx.
-    idx = [pts[:, k] / dx - 0.5 for k in reversed(range(d))]
-    vals = ndimage.map_coordinates(solid, idx, order=1, cval=0.0).reshape(shape)
+    vals = _sample(field, pts, dx).reshape(shape)
     mid = tuple(x // 2 for x in shape)
     if vals[mid] < 0.5:
         return 0.0
@@ -250,33 +293,54 @@ def _section_size(solid, centre, normal, dx, half_width):
     return float((comp == comp[mid]).sum()) * h ** (d - 1)
 
 
+def _embed(box, part, into):
+    """`part` (of `box`) as an array over the box `into` that contains it."""
+    out = np.zeros(tuple(sl.stop - sl.start for sl in into))
+    out[tuple(slice(b.start - i.start, b.stop - i.start) for b, i in zip(box, into))] = part
+    return out
+
+
+def _gb_point(phi_a, phi_b, centre, normal, dx, reach):
+    """The point where φ_a = φ_b on the line through `centre` along `normal` (a → b), nearest
+    to `centre`; `centre` itself where the line has no such crossing."""
+    h = 0.25 * dx
+    t = np.arange(-np.ceil(reach / h), np.ceil(reach / h) + 1) * h
+    pts = centre + t[:, None] * normal
+    f = _sample(phi_a, pts, dx) - _sample(phi_b, pts, dx)
+    cross = np.nonzero((f[:-1] > 0) & (f[1:] <= 0))[0]
+    if cross.size == 0:
+        return centre
+    i = cross[np.argmin(np.abs(t[cross]))]
+    return centre + (t[i] + h * f[i] / (f[i] - f[i + 1])) * normal
+
+
 def necks(fields, dx):
-    """{(a, b): neck radius} of every contact: the solid's section through the grain
-    boundary's centre (barycentre of φ_aφ_b restricted to the two grains), normal to the
-    line of the barycentres; 2D: half its length, 3D: radius of the circle of its area.
-    Pairs whose barycentres lie within a cell of each other (one grain inside the other)
-    have no neck and are left out."""
+    """{(a, b): neck radius} of every contact: the section of the two grains' own fields
+    φ_a + φ_b ≥ ½ (grain_fields; no other grain counts) by the plane through their grain
+    boundary normal to the line of their barycentres; 2D: half its length, 3D: radius of the
+    circle of its area. The plane passes through the point of φ_a = φ_b on the normal line
+    through the barycentre of φ_aφ_b. Pairs whose barycentres lie within a cell of each
+    other (one grain inside the other) have no neck and are left out."""
     labels, slot_of = label_map(fields)
-    bary = grain_barycentres(fields, dx)
-    solid = 1.0 - fields["phi_vapour"]
-    coords = cell_centres(labels.shape, dx)
-    names = slot_names(fields)
+    own = grain_fields(fields, labels, slot_of)
+    bary = {g: _barycentre(box, phi, dx) for g, (box, phi) in own.items()}
     out = {}
     for a, b in sorted(contact_pairs(labels)):
         ab = bary[b] - bary[a]
         if np.linalg.norm(ab) < dx:  # concentric (a grain inside another): no neck
             continue
-        if slot_of is not None:
-            near = ndimage.binary_dilation(np.isin(labels, [a, b]), iterations=3)
-            w = fields[names[slot_of[a]]] * fields[names[slot_of[b]]] * near
-        else:  # grain-id field: the face of the two labels
-            w = ndimage.binary_dilation(labels == a) & (labels == b)
-            w = w.astype(float)
+        box = tuple(slice(min(p.start, q.start), max(p.stop, q.stop))
+                    for p, q in zip(own[a][0], own[b][0]))
+        phi_a, phi_b = _embed(*own[a], box), _embed(*own[b], box)
+        w = phi_a * phi_b
         if w.sum() <= 0:
             continue
-        centre = np.array([(c * w).sum() / w.sum() for c in coords])
-        size = _section_size(solid, centre, ab, dx, 0.75 * np.linalg.norm(ab))
-        out[(a, b)] = 0.5 * size if solid.ndim == 2 else float(np.sqrt(size / np.pi))
+        origin = _box_origin(box, dx)
+        reach = 0.5 * dx * np.linalg.norm(phi_a.shape)  # no part of the pair lies farther
+        normal = ab / np.linalg.norm(ab)
+        centre = _gb_point(phi_a, phi_b, _barycentre(box, w, dx) - origin, normal, dx, reach)
+        size = _section_size(phi_a + phi_b, centre, normal, dx, reach)
+        out[(a, b)] = 0.5 * size if phi_a.ndim == 2 else float(np.sqrt(size / np.pi))
     return out
 
 
