@@ -7,7 +7,8 @@ usage: /usr/bin/python3 python/sweep.py [--jobs N] [--ranks N] [--timeout S]
   BASE.opts      options file every run starts from (the grid's values override it)
   OUT_DIR        one directory per run, named from its values (OUT_DIR/a=1__b=x), and
                  OUT_DIR/sweep.csv (or --csv FILE): one row per run with the swept values,
-                 status (ok, skipped, failed), exit code, wall time, error and the last row
+                 status (ok, skipped, failed), exit code, wall time, error (the run's one-line
+                 `pfsinter: error: ...`, or the message of a PETSc error) and the last row
                  of the run's timeseries.csv
   --jobs N       runs at a time (default: cores / ranks)
   --ranks N      MPI ranks per run (default 1; uses $MPIEXEC or mpiexec)

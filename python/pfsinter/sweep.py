@@ -88,16 +88,26 @@ def _atomic_write(path, text):
     os.replace(tmp, path)
 
 
+PFS_ERROR = "pfsinter: error:"
+PETSC_ERROR = re.compile(r"^\[\d+\]PETSC ERROR: ")
+
+
 def _error_line(stdout, stderr):
-    """The program's one-line error, else the last line it printed."""
+    """The run's error in one line: pfsinter's own `pfsinter: error: ...` line (stderr first,
+    then stdout), else the message of a PETSc error trace (the line after its "Error
+    Message" banner), else the last non-empty line of stderr, then of stdout."""
     for text in (stderr, stdout):
-        for line in reversed(text.splitlines()):
-            if "error" in line.lower():
+        for line in text.splitlines():
+            if line.startswith(PFS_ERROR):
                 return line.strip()
+    lines = stderr.splitlines()
+    for i, line in enumerate(lines[:-1]):
+        if PETSC_ERROR.match(line) and "Error Message" in line and PETSC_ERROR.match(lines[i + 1]):
+            return "PETSc error: " + PETSC_ERROR.sub("", lines[i + 1]).strip()
     for text in (stderr, stdout):
-        lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
-        if lines:
-            return lines[-1]
+        rest = [ln.strip() for ln in text.splitlines() if ln.strip()]
+        if rest:
+            return rest[-1]
     return ""
 
 
@@ -246,7 +256,7 @@ class Sweep:
                 if k not in fixed and k not in series_cols:
                     series_cols.append(k)
         buf = io.StringIO()
-        w = csv.DictWriter(buf, fieldnames=fixed + series_cols, restval="")
+        w = csv.DictWriter(buf, fieldnames=fixed + series_cols, restval="", lineterminator="\n")
         w.writeheader()
         for r in rows:
             w.writerow(r)

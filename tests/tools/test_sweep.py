@@ -1,9 +1,11 @@
 """python/sweep.py on a 2x2 grid of short two-particle runs: every combination runs with its
 values, the CSV holds them, a second sweep skips finished runs, an interrupted run and a
-changed base file are redone, a bad value gives a failed row and exit 1, and bad input to
-the sweep itself gives one line and exit 2."""
+changed base file are redone, a bad value gives a failed row with the program's one-line
+error and exit 1, the CSV has LF line endings, and bad input to the sweep itself gives one
+line and exit 2."""
 import csv
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -12,6 +14,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "e2e"))
 from common import expect, finish  # noqa: E402
+from pfsinter.sweep import _error_line  # noqa: E402
 
 SWEEP = os.path.join(HERE, "..", "..", "python", "sweep.py")
 exe, scratch = sys.argv[1], sys.argv[2]
@@ -43,11 +46,36 @@ def last_series_row(run_dir):
         return list(csv.DictReader(f))[-1]
 
 
+# --- the error column's line, from what a failed run printed ---
+TRACE = ("[0]PETSC ERROR: --------------------- Error Message -------------------\n"
+         "[0]PETSC ERROR: contact LSQR (dimension 0) did not converge: DIVERGED_ITS\n"
+         "[0]PETSC ERROR: See https://petsc.org/release/faq/ for trouble shooting.\n"
+         "[0]PETSC ERROR: #1 solve_lsqr_dim() at src/contact_solver.cpp:103\n"
+         "[0]PETSC ERROR: #2 simulate() at src/run.cpp:76\n")
+MPI_TAIL = ("--------------------------------------------------------------------------\n"
+            "MPI_ABORT was invoked on rank 0 in communicator MPI_COMM_WORLD\n"
+            "with errorcode 1.\n")
+for out_, err_, want in (
+        ("step 0 ...\n", "pfsinter: error: option -radius = -1 is out of range\n" + MPI_TAIL,
+         "pfsinter: error: option -radius = -1 is out of range"),
+        ("pfsinter: error: step 3 rejected 11 times\n", "",
+         "pfsinter: error: step 3 rejected 11 times"),
+        ("step 0 ...\n", TRACE,
+         "PETSc error: contact LSQR (dimension 0) did not converge: DIVERGED_ITS"),
+        ("step 0 ...\nlast words\n\n", "", "last words"),
+        ("step 0\n", "Segmentation fault\n\n", "Segmentation fault")):
+    got = _error_line(out_, err_)
+    expect(got == want, f"error column {got!r} (want {want!r})")
+
 # --- first sweep: all four run ---
 p, wall1 = sweep(base, *GRID)
 print(p.stdout, p.stderr)
 expect(p.returncode == 0, f"first sweep exits 0 (got {p.returncode})")
 expect("4 ran, 0 skipped, 0 failed" in p.stdout, "first sweep ran all 4")
+with open(os.path.join(out, "sweep.csv"), "rb") as f:
+    raw = f.read()
+expect(b"\r" not in raw and raw.endswith(b"\n") and raw.count(b"\n") == 5,
+       "sweep.csv: header and 4 rows, LF line endings")
 r = rows(os.path.join(out, "sweep.csv"))
 expect(len(r) == 4, f"sweep.csv has 4 rows (got {len(r)})")
 expect({x["run"] for x in r} == set(NAMES), "one row per combination, named from its values")
@@ -112,6 +140,18 @@ expect(rb["6"]["status"] == "ok", "radius 6 still ran")
 expect("run radius=-1 failed (exit 1)" in p.stderr, "stderr names the failed combination")
 p, _ = sweep(base, "-radius", "-1,6", out_dir=bad_out)
 expect("0 ran, 1 skipped, 1 failed" in p.stdout, "a failed run is retried, not skipped")
+
+# --- a run that fails inside the solver: its error, not the last line of a stack trace ---
+solver_out = os.path.join(scratch, "solver")
+p, _ = sweep(base, "-scene", "chain", "-model", "mdi", "-contact_ksp_max_it", "1,200",
+             out_dir=solver_out)
+print(p.stdout, p.stderr)
+rs = {x["contact_ksp_max_it"]: x for x in rows(os.path.join(solver_out, "sweep.csv"))}
+err = rs["1"]["error"]
+expect(rs["1"]["status"] == "failed" and rs["200"]["status"] == "ok",
+       "LSQR with 1 iteration fails, with 200 runs")
+expect("contact_ksp_max_it" in err and "\n" not in err and not re.search(r"#\d+ \w+\(\)", err),
+       f"solver failure: the error itself, naming the option: {err!r}")
 
 # --- bad input to the sweep itself ---
 for args, needle in (([os.path.join(scratch, "nope.opts"), "-radius", "6"], "nope.opts"),
