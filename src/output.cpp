@@ -200,30 +200,24 @@ PetscErrorCode Output::write_field_datasets(const Grid& g, const ModelParams& m,
 void Output::write_xdmf(const Grid& g) const {
   std::ostringstream o;
   o.precision(17);
-  // Cell data on a co-rectilinear mesh: node dimensions are cells + 1, slowest index first.
-  std::ostringstream dims, cdims, origin, spacing;
-  if (g.dim == 3) {
-    dims << g.N[2] + 1 << " " << g.N[1] + 1 << " " << g.N[0] + 1;
-    cdims << g.N[2] << " " << g.N[1] << " " << g.N[0];
-    origin << "0 0 0";
-    spacing << g.dx << " " << g.dx << " " << g.dx;
-  } else {
-    dims << g.N[1] + 1 << " " << g.N[0] + 1;
-    cdims << g.N[1] << " " << g.N[0];
-    origin << "0 0";
-    spacing << g.dx << " " << g.dx;
-  }
-  const char* topo = g.dim == 3 ? "3DCoRectMesh" : "2DCoRectMesh";
-  const char* geo = g.dim == 3 ? "ORIGIN_DXDYDZ" : "ORIGIN_DXDY";
-  const int nd = g.dim;
+  // Cell data on a 3D co-rectilinear mesh, slowest index first (z y x): node dimensions are
+  // cells + 1. A 2D grid is one node layer at z = 0 ("1 ny+1 nx+1"), its cells the ny × nx
+  // of the 2D datasets: ParaView then shows it in the x–y plane (as 2DCoRectMesh it put the
+  // first two of "ny+1 nx+1" on its y and z axes, the grid in the y–z plane).
+  const PetscInt nz = g.dim == 3 ? g.N[2] : 0;
+  std::ostringstream dims, cdims;
+  dims << nz + 1 << " " << g.N[1] + 1 << " " << g.N[0] + 1;
+  if (g.dim == 3) cdims << g.N[2] << " ";
+  cdims << g.N[1] << " " << g.N[0];
   o << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
     << "<Grid Name=\"fields\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const auto& fr : frames_) {
     o << " <Grid Name=\"mesh\" GridType=\"Uniform\">\n  <Time Value=\"" << fr.first << "\"/>\n"
-      << "  <Topology TopologyType=\"" << topo << "\" Dimensions=\"" << dims.str() << "\"/>\n"
-      << "  <Geometry GeometryType=\"" << geo << "\">\n"
-      << "   <DataItem Format=\"XML\" Dimensions=\"" << nd << "\">" << origin.str() << "</DataItem>\n"
-      << "   <DataItem Format=\"XML\" Dimensions=\"" << nd << "\">" << spacing.str() << "</DataItem>\n"
+      << "  <Topology TopologyType=\"3DCoRectMesh\" Dimensions=\"" << dims.str() << "\"/>\n"
+      << "  <Geometry GeometryType=\"ORIGIN_DXDYDZ\">\n"
+      << "   <DataItem Format=\"XML\" Dimensions=\"3\">0 0 0</DataItem>\n"
+      << "   <DataItem Format=\"XML\" Dimensions=\"3\">" << g.dx << " " << g.dx << " " << g.dx
+      << "</DataItem>\n"
       << "  </Geometry>\n";
     for (const auto& f : field_names_)
       o << "  <Attribute Name=\"" << f << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
