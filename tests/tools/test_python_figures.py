@@ -1,6 +1,9 @@
 """python/pfsinter measures (MODEL.md §7) on fields with known answers, against the program's
-own time series on small real runs, and python/figures.py: which figures each run supports,
-valid PNGs, atomic writes, reasons for skipped ones, one-line errors."""
+own time series on small real runs, python/figures.py (which figures each run supports,
+valid PNGs, atomic writes, reasons for skipped ones, one-line errors), the scene detection
+of pfsinter.runinfo, and python/plot_run.py's summary per scene: two particles (neck,
+strain), a chain (strain, velocity profile over X_r) and a packing (density, coordination
+over density beside German's relation, the mid-plane label field)."""
 import glob
 import itertools
 import os
@@ -16,6 +19,7 @@ from common import expect, finish, run  # noqa: E402
 from pfsinter import Run  # noqa: E402
 from pfsinter import grains as gr  # noqa: E402
 from pfsinter import measures as ms  # noqa: E402
+from pfsinter import runinfo  # noqa: E402
 
 FIGURES = os.path.join(HERE, "..", "..", "python", "figures.py")
 exe, scratch = sys.argv[1], sys.argv[2]
@@ -197,4 +201,96 @@ for bad, needle in ((os.path.join(scratch, "nope"), "does not exist"),
     p, _ = figures(bad, os.path.join(scratch, "fig_bad"))
     line = p.stderr.strip()
     expect(p.returncode == 1 and needle in line and "\n" not in line, f"bad run dir: {line!r}")
+# --- scene detection: the program's word first, else the options, else the grains ---
+kp = runinfo.kind_from_positions
+expect(kp([[0, 0, 0], [1, 0, 0]]) == "pair" and kp([[0, 0, 0]]) == "single"
+       and kp([[0, 0, 0], [1, 0.05, 0], [2, 0, 0.05], [3, 0, 0]]) == "chain"
+       and kp([[0, 0, 0], [1, 0, 0], [0.5, 0.8, 0]]) == "packing"
+       and kp([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]]) == "packing",
+       "kind from positions: pair, single, chain (a row along x), packing (a cluster, a grid)")
+expect(runinfo.scene_kind(tp) == "pair" and runinfo.scene_kind(ch) == "chain",
+       "two_particle run: pair; chain run: chain (from grains.csv)")
+said = os.path.join(scratch, "said")
+shutil.copytree(ch, said)
+with open(os.path.join(said, "run_info.json"), "w") as fh:
+    fh.write('{"scene": "grid"}\n')
+expect(runinfo.scene_kind(said) == "packing", "a run-info file's scene wins over the grains")
+os.remove(os.path.join(said, "run_info.json"))
+with open(os.path.join(ch, "timeseries.csv")) as fh:
+    rows_ = fh.read().splitlines()
+with open(os.path.join(said, "timeseries.csv"), "w") as fh:
+    fh.write("\n".join([rows_[0] + ",scene"] + [r_ + ",block_chain" for r_ in rows_[1:]]) + "\n")
+expect(runinfo.scene_kind(said) == "chain", "a scene column in timeseries.csv is read")
+bare = os.path.join(scratch, "bare")
+shutil.copytree(tp, bare)
+os.remove(os.path.join(bare, "grains.csv")) if os.path.exists(os.path.join(bare, "grains.csv")) \
+    else None
+expect(runinfo.scene_kind(bare) == "pair", "no grains.csv: the first frame's grains tell")
+
+# --- plot_run.py: what the paper shows, per scene ---
+import plot_run  # noqa: E402
+
+mdi = os.path.join(scratch, "chain_mdi")
+run(exe, ["-scene", "chain", "-n_particles", "4", "-radius", "6", "-model", "mdi",
+          "-ts_max_steps", "60", "-monitor_interval", "20", "-output_interval", "20"], mdi)
+cloud = os.path.join(scratch, "four.cloud")
+with open(cloud, "w") as fh:
+    fh.write("# x,y,z,r\n0,0,0,6\n11,0,0,6\n5,9,0,5\n5,4,9,5\n")
+pk = os.path.join(scratch, "packing")
+run(exe, ["-scene", "packing", "-packing", cloud, "-radius", "6", "-ts_max_steps", "6",
+          "-output_interval", "3"], pk)
+
+
+def ydata(ax):
+    return [np.asarray(ln.get_ydata(), float) for ln in ax.get_lines()]
+
+
+def summary(run_dir):
+    png = os.path.join(scratch, os.path.basename(run_dir) + "_summary.png")
+    kind, ax = plot_run.summary(run_dir, png)
+    expect(png_ok(png) and not [x for x in os.listdir(scratch) if x.endswith(".tmp.png")],
+           f"{os.path.basename(run_dir)}: summary.png written, not blank")
+    return kind, ax
+
+
+kind, ax = summary(tp)
+s_tp = Run(tp).series
+expect(kind == "pair", f"two particles: scene {kind}")
+expect(any(np.array_equal(y, s_tp["neck"]) for y in ydata(ax[1, 0])), "two particles: neck panel")
+expect(any(np.array_equal(y, s_tp["strain"]) for y in ydata(ax[1, 1])),
+       "two particles: strain panel")
+
+kind, ax = summary(mdi)
+s_mdi = Run(mdi).series
+table = gr.read_grains(os.path.join(mdi, "grains.csv"))
+last = table["time"] == table["time"].max()
+order = np.argsort(table["x"][last])
+x_last, v_last = table["x"][last][order], table["vx"][last][order]
+xr = (x_last - x_last[0]) / (x_last[-1] - x_last[0])
+line = ax[1, 1].get_lines()[0]
+expect(kind == "chain", f"MDi chain of 4: scene {kind}")
+expect(any(np.array_equal(y, s_mdi["strain"]) for y in ydata(ax[1, 0])),
+       "chain: strain panel = the series' strain")
+expect(np.allclose(line.get_xdata(), xr) and np.allclose(line.get_ydata(), v_last)
+       and "X_r" in ax[1, 1].get_xlabel(),
+       f"chain: v_x over X_r at the last time {np.round(v_last, 3)}")
+expect(v_last[0] > 0 > v_last[-1] and np.all(np.diff(v_last) < 0),
+       "chain: the grains move toward the centre, v_x falling along the chain")
+
+kind, ax = summary(pk)
+s_pk = Run(pk).series
+f_last, _ = Run(pk).fields(-1)
+labels, _ = ms.label_map(f_last)
+mid = labels[labels.shape[0] // 2]
+img = np.ma.filled(ax[0, 1].get_images()[0].get_array(), 0)
+expect(kind == "packing", f"4-sphere packing: scene {kind}")
+expect(any(np.array_equal(y, s_pk["density"]) for y in ydata(ax[1, 0])),
+       "packing: density panel = the series' density")
+german = [ln for ln in ax[1, 1].get_lines() if "German" in ln.get_label()]
+expect(german and np.allclose(german[0].get_ydata(), 2 + 11 * german[0].get_xdata() ** 2)
+       and len(ax[1, 1].get_lines()) >= 2 and ax[1, 1].get_xlabel() == "density f",
+       "packing: coordination over density beside German's 2 + 11 f²")
+expect(np.array_equal(img, mid) and len(np.unique(mid[mid > 0])) >= 2,
+       f"packing: the mid-plane z slice of the label field ({len(np.unique(mid[mid > 0]))} "
+       "grains in it)")
 finish()
