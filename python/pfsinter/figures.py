@@ -13,6 +13,7 @@ from scipy import ndimage  # noqa: E402
 from . import grains as gr  # noqa: E402
 from . import measures as ms  # noqa: E402
 from .reader import Run  # noqa: E402
+from .runinfo import scene_kind  # noqa: E402
 
 
 class Skip(Exception):
@@ -31,6 +32,7 @@ class RunData:
         self._cache = {}
         gpath = os.path.join(run_dir, "grains.csv")
         self.grains = gr.read_grains(gpath) if os.path.exists(gpath) else None
+        self.kind = scene_kind(run_dir, self.grains)
 
     def fields(self, i):
         if i not in self._cache:
@@ -119,8 +121,15 @@ def fig_neck(d):
     return fig
 
 
+def _need_row(d, what):
+    if d.kind == "packing":
+        raise Skip(f"a packing has no first and last grain along a line: no {what} "
+                   "(see density)")
+
+
 def fig_strain(d):
     _need_contacts(d)
+    _need_row(d, "strain of the first-last grain distance")
     if ms.end_distance(d.fields(0)[0], d.dx) < d.dx:
         raise Skip("the end grains' barycentres coincide (a grain inside another): no length")
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
@@ -174,6 +183,7 @@ def fig_coordination(d):
 
 
 def fig_velocity_profile(d):
+    _need_row(d, "velocity profile over X_r")
     if d.grains is None:
         raise Skip("no grains.csv in the run")
     ts = gr.times(d.grains)

@@ -290,6 +290,11 @@ german = [ln for ln in ax[1, 1].get_lines() if "German" in ln.get_label()]
 expect(german and np.allclose(german[0].get_ydata(), 2 + 11 * german[0].get_xdata() ** 2)
        and len(ax[1, 1].get_lines()) >= 2 and ax[1, 1].get_xlabel() == "density f",
        "packing: coordination over density beside German's 2 + 11 f²")
+p, made = figures(pk, os.path.join(scratch, "fig_packing"))
+expect(p.returncode == 0 and {"density", "coordination", "neck"} <= made
+       and not made & {"strain", "velocity_profile"}
+       and "skipped strain: a packing has no first and last grain" in p.stdout,
+       f"figures.py on a packing: density, coordination, neck; no chain strain ({sorted(made)})")
 expect(np.array_equal(img, mid) and len(np.unique(mid[mid > 0])) >= 2,
        f"packing: the mid-plane z slice of the label field ({len(np.unique(mid[mid > 0]))} "
        "grains in it)")
