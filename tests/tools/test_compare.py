@@ -5,6 +5,7 @@ the coarsest run's times, and the output says so; per scene only the meaningful 
 (strain for chains, density for packings, RRMSE for -displacement both); cost columns
 where the series has them; --dt, --end, --csv; one-line errors."""
 import csv
+import glob
 import os
 import shutil
 import subprocess
@@ -42,14 +43,15 @@ def same(a, b):
 base = os.path.join(scratch, "chain.opts")
 with open(base, "w") as f:
     f.write("-scene chain\n-n_particles 4\n-radius 6\n-model mdi\n-ts_max_time 0.002\n"
-            "-series_interval 50\n-monitor_interval 50\n-output_interval 100000\n")
+            "-monitor_interval 50\n-output_interval 100000\n")
 # Shared times: rows at t = k·T where the program has -series_dt, else a fixed step
 # (-ts_max_dt below the stable step) so that both runs step alike.
 has_series_dt = "-series_dt" in run(exe, ["-help"], check=False).stdout
-fixed = ["-series_dt", "2.5e-4"] if has_series_dt else ["-ts_max_dt", "5e-6"]
+fixed = ["-series_dt", "2.5e-4"] if has_series_dt else \
+    ["-ts_max_dt", "5e-6", "-series_interval", "50"]
 joined_dir = os.path.join(scratch, "joined")
 p = tool("sweep.py", "--jobs", "2", "--pfsinter", exe, base, joined_dir,
-         "-displacement", "lsqr,linear,both", f"{fixed[0]}", fixed[1])
+         "-displacement", "lsqr,linear,both", *fixed)
 print(p.stdout, p.stderr)
 expect(p.returncode == 0, f"sweep over -displacement with {' '.join(fixed)} ran")
 
@@ -64,8 +66,8 @@ expect("joined" in notes[0] and not any(r["interpolated"] for r in rows),
 times = sorted({r["time"] for r in rows})
 expect(len(times) >= 5 and times[0] == 0 and abs(times[-1] - 0.002) < 1e-12,
        f"{len(times)} common times from 0 to the end time 0.002")
-dirs = {f"displacement={d}": os.path.join(joined_dir, f"displacement={d}__{fixed[0][1:]}="
-                                          f"{fixed[1]}") for d in ("lsqr", "linear", "both")}
+dirs = {f"displacement={d}": glob.glob(os.path.join(joined_dir, f"displacement={d}__*"))[0]
+        for d in ("lsqr", "linear", "both")}
 exact = all(same(r[c], series_at(dirs[r["run"]], r["time"], c))
             for r in rows for c in cols if c in ("strain",) or
             (c.startswith("rrmse") and r["run"] == "displacement=both"))
@@ -86,11 +88,11 @@ expect(all("wall" in n for n in notes[1:]), "each run's wall time noted (from pf
 # --- interpolated when the rows fall on different steps ---
 adaptive = os.path.join(scratch, "adaptive")
 p = tool("sweep.py", "--jobs", "2", "--pfsinter", exe, base, adaptive,
-         "-displacement", "lsqr,linear")
+         "-displacement", "lsqr,linear", "-series_interval", "50")
 expect(p.returncode == 0, "sweep with adaptive steps ran")
 cols, rows, notes = compare([adaptive])
 print("\n".join(notes))
-series = {lab: read_series(os.path.join(adaptive, lab.replace(" ", "__"), "timeseries.csv"))
+series = {lab: read_series(glob.glob(os.path.join(adaptive, lab + "__*", "timeseries.csv"))[0])
           for lab in ("displacement=lsqr", "displacement=linear")}
 expect(not np.array_equal(series["displacement=lsqr"]["time"],
                           series["displacement=linear"]["time"]),
@@ -130,7 +132,7 @@ expect(p.returncode == 0 and len(lines) == 3 and all("0.002" in ln for ln in lin
 
 # --- costs, when the series has them (the program's solve_seconds, ...) ---
 costed = os.path.join(scratch, "costed")
-src = os.path.join(adaptive, "displacement=lsqr")
+src = glob.glob(os.path.join(adaptive, "displacement=lsqr__*"))[0]
 shutil.copytree(src, costed)
 s = read_series(os.path.join(src, "timeseries.csv"))
 if "solve_seconds" not in s:  # an older program: add the columns as it will write them
