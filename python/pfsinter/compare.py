@@ -67,9 +67,13 @@ class RunSeries:
         self.options = run_options(run_dir)
         self.kind = scene_kind(run_dir)
         self.dim = run_dim(run_dir)
-        self.both = self.options.get("displacement") == "both" or (
-            not self.options and any(np.any(self.series.get(c, np.zeros(1))[1:] != 0)
-                                     for c in RRMSE))
+        # -displacement both: from the options, else from the data (only such runs write a
+        # finite non-zero RRMSE; others write 0 or nan).
+        if "displacement" in self.options:
+            self.both = self.options["displacement"] == "both"
+        else:
+            vals = [self.column(c) for c in RRMSE]
+            self.both = any(v is not None and np.any(np.isfinite(v) & (v != 0)) for v in vals)
         self.label = os.path.basename(os.path.normpath(run_dir))
 
     def column(self, name):

@@ -85,6 +85,18 @@ expect(both_end["strain"] == lsqr_end["strain"],
        "-displacement both moves the grains with LSQR: its strain is LSQR's")
 expect(all("wall" in n for n in notes[1:]), "each run's wall time noted (from pfsinter.log)")
 
+# Runs given one by one, without the sweep's record: the RRMSE columns go by the data
+# (only -displacement both writes a finite non-zero RRMSE).
+plain = {}
+for d in ("lsqr", "both"):
+    plain[d] = os.path.join(scratch, f"plain_{d}")
+    shutil.copytree(dirs[f"displacement={d}"], plain[d])
+    os.remove(os.path.join(plain[d], "sweep_done.json"))
+cols, rows, _ = compare([plain["lsqr"], plain["both"]])
+expect("rrmse_x" in cols and all((r["rrmse_x"] is None) == (r["run"] == "plain_lsqr")
+                                 for r in rows),
+       "without options: RRMSE for the run that wrote one, labels from the directories")
+
 # --- interpolated when the rows fall on different steps ---
 adaptive = os.path.join(scratch, "adaptive")
 p = tool("sweep.py", "--jobs", "2", "--pfsinter", exe, base, adaptive,
