@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "pfsinter/model.hpp"
+#include "pfsinter/projection.hpp"
 #include "pfsinter/stencil.hpp"
 
 namespace pfs {
@@ -311,14 +312,9 @@ PetscErrorCode fused_euler_step(const Grid& g, const ModelParams& m, Vec Uloc, V
     viol = std::max(viol, sum - 1.0);
     if (!finite) r.nonfinite += 1;
     r.max_violation = std::max(r.max_violation, viol);
-    // The simplex projection: clip negative slots, renormalise when Σ > 1 (the vapour is 0).
-    double s2 = 0;
-    for (int a = 0; a < ng; ++a) {
-      if (nv[a] < 0) nv[a] = 0;
-      s2 += nv[a];
-    }
-    if (s2 > 1.0)
-      for (int a = 0; a < ng; ++a) nv[a] /= s2;
+    // The simplex projection on the listed slots: the others are zero, add nothing to its
+    // sums and stay zero (θ ≥ 0), so this is project_cell of the whole cell to the bit.
+    project_cell(nv.data(), ng);
     for (int a = 0; a < ng; ++a) cell[nl[a] - 1] = nv[a];
     // The new state's reductions, from its non-zero phases exactly as the next fill sees them.
     double vs = 0;
