@@ -4,8 +4,8 @@
 #   bench/contacts_bench.sh [TOOL] [PACKING] [extra tool options...]
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
-tool=${1:-$root/build-contacts/pfsinter-contacts}
-packing=${2:-$root/../shared/data/packings/10245particles.cloud}
+tool=${1:-$root/build/pfsinter-contacts}
+packing=${2:-${PFS_PACKINGS:-$root/data/packings}/10245particles.cloud}
 [ $# -ge 2 ] && shift 2 || shift $#
 "$tool" -packing "$packing" -xi_sigma 1 -seed 1 "$@" | awk '
   /^source=/ { print }

@@ -1,6 +1,6 @@
 #!/bin/sh
 # Scaled-down size study (issue 6; the paper's Fig. of density over time for packing sizes):
-# MDi and ADV-mu on the 51, 102 and 212 shared packings at radius 6 voxels with eps = 3 cells
+# MDi and ADV-mu on the 51, 102 and 212 packings of data/packings at radius 6 voxels with eps = 3 cells
 # (the paper's R/eps = 2 at 8/4), to a common end time: the MDi runs one after the other on
 # one core, the ADV-mu runs on the other.
 #   bench/size_study.sh OUT_DIR [T_END] [PFSINTER]
@@ -13,7 +13,7 @@ out=${1:?usage: bench/size_study.sh OUT_DIR [T_END] [PFSINTER]}
 t_end=${2:-0.005}
 here=$(cd "$(dirname "$0")/.." && pwd)
 exe=${3:-$here/build/pfsinter}
-packs=${PFS_PACKINGS:-$here/../shared/data/packings}
+packs=${PFS_PACKINGS:-$here/data/packings}
 mkdir -p "$out"
 run() {  # n model
   "$exe" -scene packing -packing "$packs/$1particles.cloud" -radius 6 -eps_cells 3 -model "$2" \

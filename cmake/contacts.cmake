@@ -16,7 +16,8 @@ target_compile_options(pfsinter-contacts PRIVATE -Wall -Wextra -Wno-missing-fiel
 set_target_properties(pfsinter-contacts PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # --- tests (names all contain "contact" so that `ctest -R contact` selects them) ---
-set(PFS_PACKINGS_DIR "${CMAKE_SOURCE_DIR}/../shared/data/packings" CACHE PATH "shared sphere packings")
+# The DEM sphere packings the project carries (data/packings/README.md).
+set(PFS_PACKINGS_DIR "${CMAKE_SOURCE_DIR}/data/packings")
 set(PFS_CONTACT_TEST_DIR ${CMAKE_SOURCE_DIR}/tests/contacts)
 find_package(LAPACK REQUIRED)  # the dense reference solve (dgelss) in the tests
 add_executable(contacts_unit_tests

@@ -1,5 +1,6 @@
 # -scene packing (issue 6): tests of the packing scene and the performance benchmark.
-set(PFS_PACKINGS_DIR "${CMAKE_SOURCE_DIR}/../shared/data/packings" CACHE PATH "shared sphere packings")
+# The DEM sphere packings the project carries (data/packings/README.md).
+set(PFS_PACKINGS_DIR "${CMAKE_SOURCE_DIR}/data/packings")
 
 add_executable(pfsinter_packing_tests
   ${CMAKE_SOURCE_DIR}/tests/unit/petsc_main.cpp

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The contact-system study (MODEL.md §5.4) over the shared packings, with pfsinter-contacts.
+"""The contact-system study (MODEL.md §5.4) over the packings of data/packings, with pfsinter-contacts.
 
 Runs the tool, prints the markdown tables of docs/contacts.md and writes
 docs/img/rrmse_sigma.png (RRMSE over σ) and docs/img/trend_quadratic.png (LSQR displacement
@@ -117,8 +117,8 @@ def trend_plot(tool, pdir, out):
 
 def main():
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
-    tool = args[0] if args else os.path.join(ROOT, "build-contacts", "pfsinter-contacts")
-    pdir = args[1] if len(args) > 1 else os.path.join(ROOT, "..", "shared", "data", "packings")
+    tool = args[0] if args else os.path.join(ROOT, "build", "pfsinter-contacts")
+    pdir = args[1] if len(args) > 1 else os.path.join(ROOT, "data", "packings")
     img = os.path.join(ROOT, "docs", "img")
     os.makedirs(img, exist_ok=True)
     quick = "--quick" in sys.argv

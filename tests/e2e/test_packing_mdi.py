@@ -29,8 +29,7 @@ for name, text in pair.items():
     print(f"{name}: centre distance {dist[0]:.6f} -> {dist[1]:.6f} ({rel:+.2e})")
     expect(rel < -1e-4, f"{name}: the two spheres approach under MDi ({rel:+.2e})")
 
-packing = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "data", "packings",
-                       "51particles.cloud")
+packing = os.path.join(os.path.dirname(__file__), "..", "..", "data", "packings", "51particles.cloud")
 series = []
 for n in (1, 2):
     out = f"{scratch}/p51_{n}"

@@ -11,8 +11,7 @@ import common
 from common import expect
 
 exe, scratch = common.args()
-packing = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "data", "packings",
-                       "51particles.cloud")
+packing = os.path.join(os.path.dirname(__file__), "..", "..", "data", "packings", "51particles.cloud")
 d = np.loadtxt(packing, delimiter=",", comments="#")
 x, r = d[:, :3], d[:, 3]
 geometric = sum(1 for i in range(len(r)) for j in range(i + 1, len(r))
