@@ -32,3 +32,8 @@ endforeach()
 set_tests_properties(options_doc_check PROPERTIES ENVIRONMENT "${PFS_TOOLS_ENV}")
 # No pvpython: the test says so and exits 77, which ctest reports as skipped.
 set_tests_properties(paraview_render PROPERTIES SKIP_RETURN_CODE 77)
+
+# The checkout stands alone: no tracked file refers to a folder beside it (skipped outside git).
+add_test(NAME standalone_refs
+         COMMAND ${PFS_TOOLS_PY} ${PFS_TOOLS_TEST_DIR}/test_standalone_refs.py ${CMAKE_SOURCE_DIR})
+set_tests_properties(standalone_refs PROPERTIES SKIP_RETURN_CODE 77)
