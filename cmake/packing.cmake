@@ -25,3 +25,9 @@ add_executable(pfsinter-bench ${CMAKE_SOURCE_DIR}/bench/pfsinter_bench.cpp)
 target_link_libraries(pfsinter-bench PRIVATE pfsinter_lib)
 target_compile_options(pfsinter-bench PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
 set_target_properties(pfsinter-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# The options file of the README runs from the repository root (its relative packing path)
+# and builds the scene its comments describe.
+add_test(NAME packing_options_file
+         COMMAND bash -c "set -o pipefail; \"$<TARGET_FILE:pfsinter>\" -options_file options/packing_51_mdi.opts -ts_max_steps 2 | grep -F 'grid 110 x 107 x 110, 16 slots, 51 grains'"
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
