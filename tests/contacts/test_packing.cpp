@@ -14,11 +14,14 @@ using namespace pfs;
 
 namespace {
 
-// Per rank: the binary runs on 2 ranks at once, each writing its own files.
+// Per rank and rank count: the binary runs on 2 ranks at once, and ctest runs the 1- and
+// 2-rank tests side by side in one folder; a file another process truncates reads as empty.
 std::string write_temp(const std::string& name, const std::string& text) {
-  int rank = 0;
+  int rank = 0, size = 1;
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
-  const std::string path = std::string(PFS_TEST_TMP) + "/r" + std::to_string(rank) + "_" + name;
+  MPI_Comm_size(PETSC_COMM_WORLD, &size);
+  const std::string path = std::string(PFS_TEST_TMP) + "/n" + std::to_string(size) + "r" +
+                           std::to_string(rank) + "_" + name;
   std::ofstream(path) << text;
   return path;
 }

@@ -247,7 +247,13 @@ TEST_P(PackingScene, VoxelisedVolumesMatchTheSpheres) {
 // One isolated sphere: ∫φ dV = (4/3)πr³ + 8πr W²(1/8 − 1/π²) (the diffuse profile's
 // curvature term, +21.6 % at r = 8 voxels, W = π²ε/4 = 9.87 voxels).
 TEST(PackingSceneInit, IsolatedSphereHasTheDiffuseVolume) {
-  const std::string path = std::string(PFS_TEST_TMP) + "/one_sphere.cloud";
+  // A file per rank and rank count: the ranks, and the 1- and 2-rank tests that ctest runs
+  // side by side, would otherwise truncate the file while another one reads it.
+  int rank = 0, size = 1;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  MPI_Comm_size(PETSC_COMM_WORLD, &size);
+  const std::string path = std::string(PFS_TEST_TMP) + "/one_sphere_n" + std::to_string(size) +
+                           "r" + std::to_string(rank) + ".cloud";
   {
     std::ofstream f(path);
     f << "# x,y,z,r\n1.5,2.5,-3,2\n";
