@@ -55,37 +55,43 @@ bool solid_box_from_profiles(const std::vector<std::vector<double>>& prof, doubl
 PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelParams& m, Vec Uloc,
                                    RhsWork* w, Diagnostics* out) {
   PetscFunctionBeginUser;
-  double omega;
-  PetscCall(discrete_energies(g, m, Uloc, &omega, &out->free_energy, w));
   Box b;
   PetscCall(grid_box(g, &b));
   const PetscScalar* u;
   PetscCall(VecGetArrayRead(Uloc, &u));
-  const CellCache& cc = w->cache;  // filled by discrete_energies from the same state
-  const int K = g.K, n = K + 1;
+  const int K = g.K, dof = g.dof(), words = (K + 1 + 63) / 64;
   // Local sums: [c, h_S, h_S μ, then per slot mass, mx, my, mz].
   std::vector<double> loc(3 + 4 * K, 0.0), glob(3 + 4 * K);
   // Per axis, the largest h_S over the other axes (the box of the density).
   std::vector<std::vector<double>> prof(g.dim);
   for (int d = 0; d < g.dim; ++d) prof[d].assign(g.N[d], 0.0);
-  for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
-    for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
-      for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
-        const PetscInt c = b.gindex(i, j, k);
-        const double* p = cc.phases(c);
-        const double hs = model::h_solid(p, n);
-        loc[0] += u[c * g.dof() + g.conc()];
-        const PetscInt ijk[3] = {i, j, k};
-        for (int d = 0; d < g.dim; ++d) prof[d][ijk[d]] = std::max(prof[d][ijk[d]], hs);
-        loc[1] += hs;
-        loc[2] += hs * cc.mu[c];
-        const double x[3] = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
-        for (int q = 0; q < K; ++q) {
-          loc[3 + 4 * q] += p[1 + q];
-          for (int d = 0; d < 3; ++d) loc[4 + 4 * q + d] += p[1 + q] * x[d];
-        }
+  const SweepWork& sw = w->sweep;
+  // One pass with the energies: the ring's h_S and μ, the slots present from its mask.
+  double energies[2];
+  PetscCall(ring_energies(g, m, u, b, &w->sweep, &energies[0], &energies[1],
+                          [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
+    const SweepWork::Derived& dc = sw.at(c);
+    const double hs = dc.hs;
+    loc[0] += u[c * dof + g.conc()];
+    const PetscInt ijk[3] = {i, j, k};
+    for (int d = 0; d < g.dim; ++d) prof[d][ijk[d]] = std::max(prof[d][ijk[d]], hs);
+    loc[1] += hs;
+    loc[2] += hs * dc.mu;
+    const double x[3] = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
+    const std::uint64_t* mk = sw.bits(c);
+    for (int q = 0; q < words; ++q)
+      for (std::uint64_t bits = mk[q] & (q == 0 ? ~std::uint64_t(1) : ~std::uint64_t(0)); bits;
+           bits &= bits - 1) {
+        const int sl = 64 * q + __builtin_ctzll(bits) - 1;
+        const double p = u[c * dof + sl];
+        loc[3 + 4 * sl] += p;
+        for (int d = 0; d < 3; ++d) loc[4 + 4 * sl + d] += p * x[d];
       }
+  }));
   PetscCall(VecRestoreArrayRead(Uloc, &u));
+  double eg[2];
+  PetscCallMPI(MPI_Allreduce(energies, eg, 2, MPI_DOUBLE, MPI_SUM, PetscObjectComm((PetscObject)g.da)));
+  out->free_energy = eg[1];
   PetscCallMPI(MPI_Allreduce(loc.data(), glob.data(), static_cast<int>(loc.size()), MPI_DOUBLE,
                              MPI_SUM, PetscObjectComm((PetscObject)g.da)));
   for (int d = 0; d < g.dim; ++d)

@@ -27,8 +27,10 @@ inline void set_bit(std::uint64_t* mask, int a) { mask[a >> 6] |= std::uint64_t(
 
 // Derived values of every ghosted cell of plane p (exactly as fill_cell_cache computes them,
 // so that μ and M are the same to the bit).
-void fill_plane(const Grid& g, const Box& b, const ModelParams& m, const PetscScalar* u,
-                SweepWork* w, PetscInt p) {
+}  // namespace
+
+void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const PetscScalar* u,
+                      SweepWork* w, PetscInt p) {
   const int K = g.K, dof = g.dof(), words = w->words;
   const PetscInt ps = w->plane_size, first = (p - b.gs[w->outer]) * ps;
   const PetscInt base = (p - b.gs[w->outer]) % w->planes * ps;
@@ -60,12 +62,15 @@ void fill_plane(const Grid& g, const Box& b, const ModelParams& m, const PetscSc
         sgq += v * v;
       }
     d.phi_v = pv;
+    d.hs = hs;
     d.s1 = sm.s1;
     d.s2 = sm.s2;
     d.mu = model::mu_from_c(m, uc[K], hs);
     d.mob = model::mobility_from_sums(m, pv, sg, sgq, hs);
   }
 }
+
+namespace {
 
 // What the sweep hands its consumer for one owned cell.
 enum class CellKind { Vapour, Bulk, Interface };
@@ -88,30 +93,18 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
   PetscCall(grid_box(g, &b));
   w->resize(g, b);
   const Stencil st(g, b);
-  const int n = g.K + 1, dof = g.dof(), words = w->words, od = w->outer;
+  const int n = g.K + 1, dof = g.dof(), words = w->words;
   const bool advect = adv && adv->active;
   const double inv_dx = 1.0 / g.dx, inv_dx2 = inv_dx * inv_dx;
   std::vector<int> list(n);
   // Values of the listed phases at the cell and its (up to 6) face neighbours, the forces.
   std::vector<double> vals(7 * static_cast<size_t>(n)), grad(n), force(n), rate(n), a_s(n);
-  const PetscInt gfirst = b.gs[od], glast = b.gs[od] + b.gm[od] - 1;
-  PetscInt filled = gfirst - 1;
-  const int sw = g.stencil_width;
   auto value = [&](PetscInt c, int a) {
     return a == model::kVapour ? w->ring[w->ring_index(c)].phi_v : u[c * dof + (a - 1)];
   };
   double flops = 0;
-  PetscInt ijk[3];
-  for (ijk[od] = b.xs[od]; ijk[od] < b.xs[od] + b.xm[od]; ++ijk[od]) {
-    const PetscInt need = std::min(glast, ijk[od] + sw);
-    for (PetscInt p = std::max(filled + 1, std::max(gfirst, ijk[od] - sw)); p <= need; ++p)
-      fill_plane(g, b, m, u, w, p);
-    filled = need;
-    const int d1 = g.dim == 3 ? 1 : 2;  // the middle loop: y in 3D, none (z) in 2D
-    for (ijk[d1] = b.xs[d1]; ijk[d1] < b.xs[d1] + b.xm[d1]; ++ijk[d1])
-      for (ijk[0] = b.xs[0]; ijk[0] < b.xs[0] + b.xm[0]; ++ijk[0]) {
-        const PetscInt i = ijk[0], j = ijk[1], k = ijk[2];
-        const PetscInt c = b.gindex(i, j, k), r0 = w->ring_index(c);
+  PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
+        const PetscInt r0 = w->ring_index(c);
         const FaceNeighbours f = st.faces(i, j, k);
         PetscInt rn[6];
         for (int q = 0; q < f.count; ++q) rn[q] = w->ring_index(f.idx[q]);
@@ -203,8 +196,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
           if (cr.kind == CellKind::Vapour) cr.kind = CellKind::Bulk;
         }
         emit(b.oindex(i, j, k), c, cr);
-      }
-  }
+  }));
   PetscCall(PetscLogFlops(flops));
   PetscFunctionReturn(0);
 }

@@ -2,6 +2,8 @@
 #pragma once
 #include <petscvec.h>
 
+#include <functional>
+
 #include "pfsinter/advection.hpp"
 #include "pfsinter/grid.hpp"
 #include "pfsinter/params.hpp"
@@ -43,6 +45,13 @@ PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F
 // This rank's share of the two energies below, from a filled cache.
 void local_energies(const Grid& g, const Box& b, const ModelParams& m, const CellCache& cc,
                     double* grand_potential, double* free_energy);
+
+// The same over the owned cells of a ghosted state with the sweep's ring (no cache); `also`
+// (may be empty) is called for every owned cell with the ring filled around it, so that other
+// per-cell sums share the pass.
+PetscErrorCode ring_energies(const Grid& g, const ModelParams& m, const PetscScalar* u, const Box& b,
+                             SweepWork* w, double* grand_potential, double* free_energy,
+                             const std::function<void(PetscInt, PetscInt, PetscInt, PetscInt)>& also);
 
 // The discrete grand potential Ω at fixed μ field (for tests of cell_forces) and the free
 // energy F = ∫ [ε a + w/ε + χμ²/2] dV (MODEL.md §7) of a ghosted local state; both global.

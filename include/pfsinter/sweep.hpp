@@ -37,7 +37,7 @@ struct StepReductions {
 class SweepWork {
  public:
   struct Derived {
-    double phi_v = 0, mu = 0, mob = 0;
+    double phi_v = 0, mu = 0, mob = 0, hs = 0;
     double s1 = 0, s2 = 0;  // Σφ and Σ_{a<b} φ_aφ_b over all phases: h of any phase from them
   };
   void resize(const Grid& g, const Box& b);
@@ -51,7 +51,49 @@ class SweepWork {
     const PetscInt p = c / plane_size;
     return (p % planes) * plane_size + (c - p * plane_size);
   }
+  const Derived& at(PetscInt c) const { return ring[ring_index(c)]; }
+  const std::uint64_t* bits(PetscInt c) const { return &mask[static_cast<size_t>(ring_index(c)) * words]; }
 };
+
+// A cell's phase values, mask and μ from the ring and the ghosted state (what the passes
+// that need them read instead of a cache).
+struct RingView {
+  const SweepWork& w;
+  const PetscScalar* u;
+  int dof;
+  double value(PetscInt c, int a) const { return a == 0 ? w.at(c).phi_v : u[c * dof + (a - 1)]; }
+  const std::uint64_t* bits(PetscInt c) const { return w.bits(c); }
+  int words() const { return w.words; }
+  double mu(PetscInt c) const { return w.at(c).mu; }
+};
+
+// Derived values of every ghosted cell of plane p of the ghosted state u into the ring.
+void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const PetscScalar* u,
+                      SweepWork* w, PetscInt p);
+
+// Visits every owned cell (i, j, k, ghosted index c) plane by plane with the ring filled for
+// the planes within the stencil width: what every pass that needs neighbours' derived values
+// uses instead of a field-sized cache.
+template <class Fn>
+PetscErrorCode for_each_owned_cell(const Grid& g, const ModelParams& m, const PetscScalar* u,
+                                   const Box& b, SweepWork* w, Fn&& fn) {
+  PetscFunctionBeginUser;
+  w->resize(g, b);
+  const int od = w->outer, d1 = g.dim == 3 ? 1 : 2, sw = g.stencil_width;
+  const PetscInt gfirst = b.gs[od], glast = b.gs[od] + b.gm[od] - 1;
+  PetscInt filled = gfirst - 1, ijk[3];
+  for (ijk[od] = b.xs[od]; ijk[od] < b.xs[od] + b.xm[od]; ++ijk[od]) {
+    const PetscInt need = ijk[od] + sw < glast ? ijk[od] + sw : glast;
+    PetscInt p = ijk[od] - sw > gfirst ? ijk[od] - sw : gfirst;
+    if (p <= filled) p = filled + 1;
+    for (; p <= need; ++p) sweep_fill_plane(g, b, m, u, w, p);
+    filled = need;
+    for (ijk[d1] = b.xs[d1]; ijk[d1] < b.xs[d1] + b.xm[d1]; ++ijk[d1])
+      for (ijk[0] = b.xs[0]; ijk[0] < b.xs[0] + b.xm[0]; ++ijk[0])
+        fn(ijk[0], ijk[1], ijk[2], b.gindex(ijk[0], ijk[1], ijk[2]));
+  }
+  PetscFunctionReturn(0);
+}
 
 // Extra terms of a sweep: the NaN of -test_nan_step at one global cell (i, j, k) of c's rate.
 struct SweepExtras {
