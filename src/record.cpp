@@ -228,6 +228,13 @@ PetscErrorCode stepper_summary(const Stepper& s, double wall) {
                         "%.2f s (%.0f %%)\n",
                         wall, s.time_fields, pct(s.time_fields), s.time_motion, pct(s.time_motion),
                         gb, solve, s.time_output, pct(s.time_output)));
+  // Peak resident memory of all ranks together, per cell and in state vectors 8(K+1) B/cell.
+  PetscLogDouble mine = 0, peak = 0;
+  PetscCall(PetscMemoryGetMaximumUsage(&mine));
+  PetscCallMPI(MPI_Allreduce(&mine, &peak, 1, MPI_DOUBLE, MPI_SUM, comm));
+  const double cells = static_cast<double>(s.grid->N[0]) * s.grid->N[1] * s.grid->N[2];
+  PetscCall(PetscPrintf(comm, "pfsinter: peak memory %.3g GiB (all ranks) = %.0f B/cell = %.2f state vectors\n",
+                        peak / 1073741824.0, peak / cells, peak / cells / (8.0 * s.grid->dof())));
   if (!s.motion || s.motion->params().model != MotionModel::MDi) PetscFunctionReturn(0);
   const DisplacementMethod m = s.motion->params().displacement;
   if (m == DisplacementMethod::Lsqr)

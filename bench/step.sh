@@ -1,0 +1,37 @@
+#!/bin/sh
+# The cost of a full explicit MDi step on a 3D packing (issue 13), and STREAM in the same run:
+#   bench/step.sh [BUILD] [BEFORE_BUILD] [PACKING] [STEPS]
+# BUILD (default build) and, if given, BEFORE_BUILD (the code before a change, built the same
+# way) each run the packing (default data/packings/212particles.cloud, radius 8, MDi) for STEPS
+# steps (default 10) on 1 and 2 ranks. Per run: ns per cell and step for the field sweeps, the
+# grain velocities and the whole step (wall time less output), peak memory per cell and in units
+# of one state vector 8(K+1) bytes per cell (the program's own peak line; the code before it
+# had none: /usr/bin/time's largest process times the ranks). Nothing else should run.
+set -eu
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$here/build}
+before=${2:-}
+packing=${3:-$here/data/packings/212particles.cloud}
+steps=${4:-10}
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+mpi="mpirun --oversubscribe"
+echo "== machine: $(uname -m), $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), $(nproc) cores"
+for np in 1 2; do $mpi -n $np "$build/pfsinter-bench" stream | sed "s/^/ranks=$np /"; done
+one() {  # build label ranks
+  /usr/bin/time -v $mpi -n "$3" "$1/pfsinter" -scene packing -packing "$packing" -radius 8 -model mdi \
+      -ts_max_steps "$steps" -monitor_interval 100000 -allow_unused_options true 2>&1 |
+    awk -v label="$2" -v np="$3" -v steps="$steps" '
+      /3D grid/ { split($0, a, "grid "); split(a[2], g, " "); cells = g[1] * g[3] * g[5];
+                  match($0, /[0-9]+ slots/); K = substr($0, RSTART, RLENGTH) + 0 }
+      /pfsinter: wall time/ { wall = $4; fields = $7; vel = $13; out = $(NF - 3) }
+      /peak memory/ { peak = $4 * 1073741824 }
+      /Maximum resident set size/ { if (!peak) peak = $NF * 1024 * np }
+      END { per = 1e9 / (cells * steps); dof = K + 1;
+            printf "%-7s ranks=%d K=%d cells=%d steps=%d  ns/cell/step: fields %.1f velocities %.1f step %.1f (wall less output)  peak %.0f MiB (all ranks) = %.1f B/cell = %.2f x 8(K+1)\n",
+                   label, np, K, cells, steps, fields * per * np, vel * per * np, (wall - out) * per * np,
+                   peak / 1048576, peak / cells, peak / cells / (8 * dof) }'
+}
+for np in 1 2; do
+  one "$build" after "$np"
+  [ -n "$before" ] && one "$before" before "$np"
+done
