@@ -1,5 +1,6 @@
 #include "pfsinter/options.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -26,30 +27,120 @@ std::string range_text(const OptionSpec& s) {
   std::ostringstream o;
   if (s.type == OptType::Choice) {
     for (size_t i = 0; i < s.choices.size(); ++i) o << (i ? "|" : "") << s.choices[i];
-  } else if (s.type == OptType::Real || s.type == OptType::Int) {
-    o << "[" << (s.min <= -1e299 ? std::string("-inf") : std::to_string(s.min).substr(0, 12))
-      << ", " << (s.max >= 1e299 ? std::string("inf") : std::to_string(s.max).substr(0, 12))
-      << "]";
-    std::string r = o.str();
-    return r;
   } else if (s.type == OptType::Flag) {
     o << "true|false";
   }
   return o.str();
 }
 
-std::string compact_number(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
 std::string range_short(const OptionSpec& s) {
   if (s.type == OptType::Choice || s.type == OptType::Flag || s.type == OptType::String)
     return range_text(s);
-  std::string lo = s.min <= -1e299 ? "-inf" : compact_number(s.min);
-  std::string hi = s.max >= 1e299 ? "inf" : compact_number(s.max);
+  std::string lo = s.min <= -1e299 ? "-inf" : format_number(s.min);
+  std::string hi = s.max >= 1e299 ? "inf" : format_number(s.max);
   return "[" + lo + ", " + hi + "]";
+}
+
+std::vector<std::string> split(const std::string& text, const std::string& sep) {
+  std::vector<std::string> out;
+  size_t at = 0;
+  while (true) {
+    const size_t next = text.find(sep, at);
+    out.push_back(text.substr(at, next == std::string::npos ? std::string::npos : next - at));
+    if (next == std::string::npos) return out;
+    at = next + sep.size();
+  }
+}
+
+struct Clause {
+  std::string key;
+  std::vector<std::string> values;  // {"*"}: the option is given
+};
+
+std::vector<Clause> parse_when(const std::string& when) {
+  std::vector<Clause> out;
+  if (when.empty()) return out;
+  for (const std::string& c : split(when, " or ")) {
+    const size_t eq = c.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == c.size())
+      throw std::logic_error("option condition '" + when + "' is not key=v1|v2 [or ...]");
+    out.push_back({c.substr(0, eq), split(c.substr(eq + 1), "|")});
+  }
+  return out;
+}
+
+bool clause_holds(const Clause& c, const RunContext& ctx) {
+  const auto it = ctx.find(c.key);
+  if (it == ctx.end()) return true;  // not enforced (documentation only)
+  for (const auto& v : c.values)
+    if (v == "*" ? !it->second.empty() : v == it->second) return true;
+  return false;
+}
+
+// The names of the options the user gave (command line, options files), in order.
+std::vector<std::string> given_option_names() {
+  char* all = nullptr;
+  if (PetscOptionsGetAll(nullptr, &all)) throw InputError("cannot list options");
+  std::vector<std::string> names;
+  std::istringstream in(all ? all : "");
+  PetscFree(all);
+  std::string tok;
+  while (in >> tok)  // "-name [value] -name ...": a value never starts with "-<letter>"
+    if (tok.size() > 1 && tok[0] == '-' && (std::isalpha(static_cast<unsigned char>(tok[1])) || tok[1] == '_'))
+      names.push_back(tok.substr(1));
+  return names;
+}
+
+bool allow_unused() {
+  PetscBool allow = PETSC_FALSE;
+  PetscOptionsGetBool(nullptr, nullptr, "-allow_unused_options", &allow, nullptr);
+  return allow == PETSC_TRUE;
+}
+
+std::string trim(std::string s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
+  size_t i = 0;
+  while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+  return s.substr(i);
+}
+
+// PETSc's "Unknown option X for -name. Available options: a b c" as our one line, or "".
+std::string unknown_choice(const std::string& msg) {
+  const std::string head = "Unknown option ", mid = " for -", tail = ". Available options:";
+  const size_t h = msg.find(head), m = msg.find(mid), t = msg.find(tail);
+  if (h == std::string::npos || m == std::string::npos || m < h) return "";
+  const std::string value = msg.substr(h + head.size(), m - h - head.size());
+  const std::string name = msg.substr(m + mid.size(), (t == std::string::npos ? msg.size() : t) - m - mid.size());
+  std::string allowed = t == std::string::npos ? "" : trim(msg.substr(t + tail.size()));
+  for (auto& ch : allowed)
+    if (ch == ' ') ch = '|';
+  return "option -" + trim(name) + ": unknown value '" + value + "'" +
+         (allowed.empty() ? "" : " (allowed: " + allowed + ")");
+}
+
+// The one option the user gave whose value the message quotes as a word, or "".
+std::string option_quoted_in(const std::string& msg) {
+  std::vector<std::string> words;
+  std::string w;
+  std::istringstream in(msg);
+  while (in >> w) {
+    while (!w.empty() && std::strchr("'\"`,.:;()", w.back())) w.pop_back();
+    while (!w.empty() && std::strchr("'\"`(", w.front())) w.erase(0, 1);
+    words.push_back(w);
+  }
+  std::string found;
+  for (const std::string& name : given_option_names()) {
+    char buf[4096] = {0};
+    PetscBool set = PETSC_FALSE;
+    PetscOptionsGetString(nullptr, nullptr, ("-" + name).c_str(), buf, sizeof buf, &set);
+    if (!set || !buf[0]) continue;
+    for (const auto& x : words)
+      if (x == buf) {
+        if (!found.empty() && found != name) return "";  // ambiguous
+        found = name;
+      }
+  }
+  return found;
 }
 
 // Raw value of -name from the database, or nullopt-like empty with found=false.
@@ -116,7 +207,8 @@ std::string Options::str(const std::string& name) const {
   const OptionSpec& s = spec(name, OptType::String);
   bool found = false;
   std::string v = raw_value(name, &found);
-  if (found && v.empty()) throw InputError("option -" + name + " needs a value (" + s.help + ")");
+  if (found && v.empty())
+    throw InputError("option -" + name + " needs a value (" + s.help.substr(0, s.help.find(". ")) + ")");
   return found ? v : s.def;
 }
 
@@ -145,33 +237,88 @@ bool Options::flag(const std::string& name) const {
 std::string Options::help_text(const std::string& program) const {
   std::ostringstream o;
   o << program << " options (name, type, default, allowed range, unit: meaning):\n";
+  std::string group;
   for (const auto& s : table_) {
+    if (s.group != group && !s.group.empty()) o << "\n" << s.group << "\n";
+    group = s.group;
     o << "  -" << s.name << " <" << type_name(s.type) << "> default "
-      << (s.def.empty() ? "(none)" : s.def) << "  " << range_short(s);
+      << (s.def.empty() ? "(none)" : s.def);
+    if (!range_short(s).empty()) o << "  " << range_short(s);
     if (!s.unit.empty()) o << "  [" << s.unit << "]";
-    o << "\n      " << s.help << "\n";
+    o << "\n" << wrap_text(s.help + (s.when.empty() ? "" : " (only with " + describe_when(s.when) + ")"), 6);
   }
   return o.str();
 }
 
 std::string Options::markdown() const {
   std::ostringstream o;
-  o << "| option | type | default | range | unit | meaning |\n|---|---|---|---|---|---|\n";
+  const std::string head =
+      "| option | type | default | range | unit | meaning | applies with |\n"
+      "|---|---|---|---|---|---|---|\n";
+  std::string group = "\1";  // no group yet
   for (const auto& s : table_) {
-    std::string r = range_short(s);
-    for (auto& ch : r)
-      if (ch == '|') ch = '/';
+    if (s.group != group) {
+      if (!s.group.empty()) o << (group == "\1" ? "" : "\n") << "## " << s.group << "\n\n";
+      o << head;
+      group = s.group;
+    }
+    std::string r = range_short(s), when = describe_when(s.when);
+    for (auto* t : {&r, &when})
+      for (auto& ch : *t)
+        if (ch == '|') ch = '/';
     o << "| `-" << s.name << "` | " << type_name(s.type) << " | "
       << (s.def.empty() ? "" : "`" + s.def + "`") << " | " << r << " | " << s.unit << " | "
-      << s.help << " |\n";
+      << s.help << " | " << when << " |\n";
   }
   return o.str();
 }
 
+std::vector<OptionSpec> in_group(const std::string& group, std::vector<OptionSpec> specs) {
+  for (auto& s : specs) s.group = group;
+  return specs;
+}
+
+std::string describe_when(const std::string& when) {
+  std::string out;
+  for (const Clause& c : parse_when(when)) {
+    out += (out.empty() ? "-" : " or -") + c.key;
+    if (c.values.size() == 1 && c.values[0] == "*") continue;
+    for (size_t i = 0; i < c.values.size(); ++i) out += (i ? "|" : " ") + c.values[i];
+  }
+  return out;
+}
+
+std::string inapplicable(const std::string& when, const RunContext& ctx) {
+  const std::vector<Clause> clauses = parse_when(when);
+  if (clauses.empty()) return "";
+  for (const Clause& c : clauses)
+    if (clause_holds(c, ctx)) return "";
+  const std::string& key = clauses[0].key;
+  const std::string& now = ctx.at(key);
+  return (now.empty() ? "without -" + key : "with -" + key + " " + now) + " (it applies with " +
+         describe_when(when) + ")";
+}
+
+void check_applicable(const Options& o, const std::vector<PrefixRule>& prefixes,
+                      const RunContext& ctx) {
+  if (allow_unused()) return;
+  for (const auto& s : o.table()) {
+    if (s.when.empty() || !o.is_set(s.name)) continue;
+    const std::string why = inapplicable(s.when, ctx);
+    if (!why.empty()) throw InputError("option -" + s.name + " has no effect " + why);
+  }
+  for (const std::string& name : given_option_names()) {
+    const PrefixRule* rule = nullptr;
+    for (const auto& p : prefixes)
+      if (name.rfind(p.prefix, 0) == 0 && (!rule || p.prefix.size() > rule->prefix.size())) rule = &p;
+    if (!rule) continue;
+    const std::string why = inapplicable(rule->when, ctx);
+    if (!why.empty()) throw InputError("option -" + name + " has no effect " + why);
+  }
+}
+
 void check_unused_options() {
-  PetscBool allow = PETSC_FALSE;
-  PetscOptionsGetBool(nullptr, nullptr, "-allow_unused_options", &allow, nullptr);
-  if (allow) return;
+  if (allow_unused()) return;
   PetscInt n = 0;
   char **names = nullptr, **values = nullptr;
   if (PetscOptionsLeftGet(nullptr, &n, &names, &values)) throw InputError("cannot list options");
@@ -194,6 +341,54 @@ void check_unused_options() {
   if (!first.empty())
     throw InputError("unknown or unused option -" + first +
                      " (see -help; -allow_unused_options true to ignore)");
+}
+
+void parse_petsc_options(const std::function<PetscErrorCode()>& call) {
+  PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);
+  const PetscErrorCode ierr = call();
+  PetscPopErrorHandler();
+  if (!ierr) return;
+  const char* text = nullptr;
+  char* specific = nullptr;
+  PetscErrorMessage(ierr, &text, &specific);
+  const std::string msg = trim(specific && *specific ? specific : (text ? text : "error"));
+  std::string line = unknown_choice(msg);
+  if (line.empty()) {
+    const std::string name = option_quoted_in(msg);
+    line = name.empty() ? "PETSc: " + msg : "option -" + name + ": " + msg;
+  }
+  throw InputError(line);
+}
+
+std::string format_number(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  // An integer as an integer ("5", not PetscPrintf's "5."; 1048576, not 1.04858e+06), unless
+  // %g gives it exactly with an exponent (1e+09).
+  const bool exact = std::strtod(buf, nullptr) == v && std::strchr(buf, 'e');
+  if (std::isfinite(v) && v == std::floor(v) && std::fabs(v) < 1e15 && !exact)
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+  return buf;
+}
+
+std::string wrap_text(const std::string& text, size_t indent, size_t width) {
+  std::istringstream in(text);
+  std::string word, out, line(indent, ' ');
+  bool empty = true;
+  while (in >> word) {
+    if (!empty && line.size() + 1 + word.size() > width) {
+      out += line + "\n";
+      line.assign(indent, ' ');
+      empty = true;
+    }
+    line += (empty ? "" : " ") + word;
+    empty = false;
+  }
+  return out + line + "\n";
+}
+
+std::string count_of(long long n, const std::string& noun) {
+  return std::to_string(n) + " " + noun + (n == 1 ? "" : "s");
 }
 
 void check_options_files(int argc, char** argv) {

@@ -11,64 +11,50 @@ double ModelParams::l0() const { return M_PI * M_PI * eps / 8.0; }
 std::vector<OptionSpec> pfsinter_option_table() {
   using T = OptType;
   const double inf = 1e300;
-  return {
+  // Scenes whose start μ follows -mu_init (the flat ones start at μ = 0).
+  const std::string curved = "scene=two_particle|chain|grid|single|packing";
+  const std::string moving = "model=advmu|mdi or test_velocity=*";
+  std::vector<OptionSpec> t;
+  auto add = [&t](const std::string& group, std::vector<OptionSpec> specs) {
+    for (auto& s : in_group(group, std::move(specs))) t.push_back(std::move(s));
+  };
+  add("Scene", {
       {"scene", T::Choice, "two_particle", 0, 0, "",
        "initial geometry: two sintering particles, a chain of discs, a chain of blocks with "
        "pores on the GBs, a grid of discs, one isolated particle, a circular grain inside "
        "another (no vapour), a planar interface, or a sphere packing",
        {"two_particle", "chain", "block_chain", "grid", "single", "embedded", "planar", "packing"}},
       {"packing", T::String, "", 0, 0, "",
-       "sphere packing file (.cloud: x,y,z,r per line) for -scene packing"},
+       "sphere packing file (.cloud: x,y,z,r per line)", {}, "scene=packing"},
       {"packing_neck", T::Real, "-1", -1, 1e6, "voxels",
        "added to every scaled packing radius so touching spheres start with a GB (like the "
-       "two-particle scene's 2R - pi^2 eps/12); -1 = pi^2 eps/24"},
-      {"dim", T::Int, "2", 2, 3, "", "spatial dimension of the grid"},
-      {"radius", T::Real, "10", 2, 512, "voxels", "particle radius"},
-      {"n_particles", T::Int, "4", 1, 4096, "", "number of discs in the chain scene"},
-      {"grid_n", T::Int, "2", 1, 64, "", "grains per direction in the grid scene"},
+       "two-particle scene's 2R - pi^2 eps/12); -1 = pi^2 eps/24", {}, "scene=packing"},
+      {"dim", T::Int, "2", 2, 3, "", "spatial dimension of the grid (-scene packing: 3)"},
+      {"radius", T::Real, "10", 2, 512, "voxels",
+       "particle radius (-scene packing: the mean radius the packing is scaled to)"},
+      {"n_particles", T::Int, "4", 1, 4096, "", "number of grains in the chain",
+       {}, "scene=chain|block_chain"},
+      {"grid_n", T::Int, "2", 1, 64, "", "grains per direction in the grid scene", {}, "scene=grid"},
       {"distance", T::Real, "0", 0, inf, "voxels",
-       "centre distance of neighbouring particles; 0 = 2R - pi^2 eps/12 (a GB from t = 0)"},
+       "centre distance of neighbouring particles; 0 = 2R - pi^2 eps/12 (a GB from t = 0)",
+       {}, "scene=two_particle|chain|grid"},
+      {"block_length", T::Real, "0", 0, 1e6, "voxels", "grain length along the chain; 0 = 2R",
+       {}, "scene=block_chain"},
+      {"pore_radius", T::Real, "0", 0, 1e6, "voxels", "pore radius on each GB; 0 = R/2", {},
+       "scene=block_chain"},
       {"padding", T::Real, "0", 0, inf, "voxels",
-       "vapour between grains and domain boundary; 0 = interface width + 4 voxels"},
+       "vapour between grains and domain boundary; 0 = interface width + 4 voxels (-scene "
+       "packing: 15 voxels, the least allowed)"},
       {"nx", T::Int, "0", 0, 1 << 20, "cells", "grid cells in x; 0 = fitted to the scene"},
       {"ny", T::Int, "0", 0, 1 << 20, "cells", "grid cells in y; 0 = fitted to the scene"},
       {"nz", T::Int, "0", 0, 1 << 20, "cells", "grid cells in z (3D); 0 = fitted to the scene"},
       {"mu_init", T::Choice, "gibbs_thomson", 0, 0, "",
-       "initial chemical potential: gamma_s (d-1)/R (packing: 2 gamma_s <1/r> over the grains as built), or zero", {"gibbs_thomson", "zero"}},
+       "initial chemical potential: gamma_s (d-1)/R (packing: 2 gamma_s <1/r> over the grains "
+       "as built), or zero", {"gibbs_thomson", "zero"}, curved},
       {"mu_init_scale", T::Real, "1", 0, 100, "",
-       "factor on the Gibbs-Thomson start (to test relaxation from off-equilibrium)"},
-      {"output", T::String, "", 0, 0, "", "output directory (created); empty = no output"},
-      {"output_interval", T::Int, "100", 1, 1e9, "steps", "steps between field outputs"},
-      {"series_interval", T::Int, "0", 0, 1e9, "steps",
-       "steps between rows of timeseries.csv and grains.csv; 0 = with every field output"},
-      {"coord_margin", T::Real, "4", 0, 1e6, "radii",
-       "coordination number: grains averaged inside the solid's bounding box shrunk by this "
-       "many radii per side (4 = the paper's 32 dx R/8)"},
-      {"checkpoint_interval", T::Int, "0", 0, 1e9, "steps",
-       "steps between checkpoints (OUTPUT/checkpoint_<step>/, the newest kept); 0 = none"},
-      {"restart", T::String, "", 0, 0, "",
-       "continue from a checkpoint directory, or from an output directory's newest checkpoint"},
-      {"monitor_interval", T::Int, "100", 1, 1e9, "steps", "steps between progress lines"},
-      {"dt_factor", T::Real, "1", 1e-6, 100, "",
-       "time step as a fraction of the computed explicit stable step"},
-      {"ts_max_dt", T::Real, "1e300", 1e-300, inf, "t0", "upper bound on the time step"},
-      {"imex_diffusion_factor", T::Real, "0", 0, 1e6, "",
-       "-ts_type arkimex: the diffusion is implicit and does not limit the step; > 0 caps the "
-       "step at this multiple of the explicit diffusion limit (-dt_factor applies to the "
-       "phase-field limit)"},
-      {"max_rejections", T::Int, "10", 0, 1e6, "",
-       "rejected attempts of one step (non-finite values, simplex left by more than "
-       "-reject_violation) before the run stops with the last good state written"},
-      {"reject_violation", T::Real, "0.1", 1e-9, 1e3, "",
-       "a step whose slots leave the simplex by more than this is rejected and retried with "
-       "half the step"},
-      {"test_nan_step", T::Int, "-1", -1, 1e9, "steps",
-       "test only: put a NaN into one cell of the right-hand side at this step (-1: never)"},
-      {"test_noise", T::Real, "0", 0, 1e12, "1/t0",
-       "test only: add A xi to every slot's rate, xi uniform in [-1, 1] per cell, slot and "
-       "right-hand-side evaluation (xi-like noise; c untouched, so int c stays exact)"},
-      {"test_nan_repeat", T::Flag, "false", 0, 0, "",
-       "test only: inject the NaN at every attempt of -test_nan_step and every later step"},
+       "factor on the Gibbs-Thomson start (to test relaxation from off-equilibrium)", {}, curved},
+  });
+  add("Model and grain motion", {
       {"dx", T::Real, "0.1", 1e-6, 1e6, "l0", "grid spacing"},
       {"eps_cells", T::Real, "4", 1, 64, "cells", "interface parameter eps in grid cells"},
       {"gamma_s", T::Real, "2", 1e-12, 1e6, "E_s0", "surface energy"},
@@ -83,33 +69,124 @@ std::vector<OptionSpec> pfsinter_option_table() {
       {"model", T::Choice, "do", 0, 0, "",
        "grain velocity model: none (DO), Wang-type rigid-body motion (ADV-mu), the paper's MDi",
        {"do", "advmu", "mdi"}},
-      {"kappa", T::Real, "3200", 0, 1e12, "", "ADV-mu stiffness of the GB force"},
-      {"t_r", T::Real, "1e-8", 1e-300, 1e300, "t0", "MDi GB relaxation time (> 0)"},
-      {"omega", T::Real, "1.22e-5", 1e-300, 1e300, "l0^3",
-       "atomic volume; MDi uses Omega N_A / V_m (V_m = 7.1e-6 m^3/mol) to turn dc into Omega dn"},
-      {"p_ext", T::Real, "0", -1e6, 1e6, "E_r0", "external isotropic pressure (a shift of mu_hat)"},
-      {"displacement", T::Choice, "lsqr", 0, 0, "",
-       "MDi contact solve: KSPLSQR, the linear-fit shortcut, or both (uses LSQR, logs RRMSE)",
-       {"lsqr", "linear", "both"}},
-      {"mu_hat", T::Choice, "boundary", 0, 0, "",
-       "MDi equilibrium mu: surface mean over the two grains of each boundary, or global",
-       {"boundary", "global"}},
-      {"absorb_only", T::Flag, "false", 0, 0, "",
-       "MDi: a boundary whose jump would push its grains apart does not move them"},
-      {"velocity_interval", T::Int, "1", 1, 1e9, "steps", "steps between velocity updates"},
+      {"kappa", T::Real, "3200", 0, 1e12, "", "ADV-mu stiffness of the GB force", {}, "model=advmu"},
+      {"p_ext", T::Real, "0", -1e6, 1e6, "E_r0", "external isotropic pressure (a shift of mu_hat)",
+       {}, "model=advmu|mdi"},
+      {"velocity_interval", T::Int, "1", 1, 1e9, "steps", "steps between velocity updates", {},
+       "model=advmu|mdi"},
       {"disp_limit", T::Real, "0.5", 1e-3, 1, "cells",
-       "largest grain displacement per step (MDi) / CFL number (ADV-mu)"},
+       "largest grain displacement per step (MDi) / CFL number (ADV-mu, -test_velocity)", {}, moving},
       {"advection", T::Choice, "vanleer", 0, 0, "",
        "face reconstruction of the advective fluxes: first-order upwind, or MUSCL with the "
-       "minmod, van Leer or monotonized-central limiter", {"upwind", "minmod", "vanleer", "mc"}},
+       "minmod, van Leer or monotonized-central limiter", {"upwind", "minmod", "vanleer", "mc"},
+       moving},
+  });
+  add("MDi (-model mdi)", {
+      {"t_r", T::Real, "1e-8", 1e-300, 1e300, "t0", "GB relaxation time (> 0)", {}, "model=mdi"},
+      {"omega", T::Real, "1.22e-5", 1e-300, 1e300, "l0^3",
+       "atomic volume; MDi uses Omega N_A / V_m (V_m = 7.1e-6 m^3/mol) to turn dc into Omega dn",
+       {}, "model=mdi"},
+      {"displacement", T::Choice, "lsqr", 0, 0, "",
+       "contact solve: KSPLSQR, the linear-fit shortcut, or both (uses LSQR, logs RRMSE)",
+       {"lsqr", "linear", "both"}, "model=mdi"},
+      {"mu_hat", T::Choice, "boundary", 0, 0, "",
+       "equilibrium mu: surface mean over the two grains of each boundary, or global",
+       {"boundary", "global"}, "model=mdi"},
+      {"absorb_only", T::Flag, "false", 0, 0, "",
+       "a boundary whose jump would push its grains apart does not move them", {}, "model=mdi"},
+  });
+  add("Time stepping", {
+      {"dt_factor", T::Real, "1", 1e-6, 100, "",
+       "time step as a fraction of the computed explicit stable step"},
+      {"ts_max_dt", T::Real, "1e300", 1e-300, inf, "t0", "upper bound on the time step"},
+      {"imex_diffusion_factor", T::Real, "0", 0, 1e6, "",
+       "the diffusion is implicit and does not limit the step; > 0 caps the step at this "
+       "multiple of the explicit diffusion limit (-dt_factor applies to the phase-field limit)",
+       {}, "ts_type=arkimex"},
+      {"max_rejections", T::Int, "10", 0, 1e6, "",
+       "rejected attempts of one step (non-finite values, simplex left by more than "
+       "-reject_violation) before the run stops with the last good state written"},
+      {"reject_violation", T::Real, "0.1", 1e-9, 1e3, "",
+       "a step whose slots leave the simplex by more than this is rejected and retried with "
+       "half the step"},
+  });
+  add("Output and restart", {
+      {"output", T::String, "", 0, 0, "",
+       "output directory (created); without -output nothing is written. A directory that "
+       "holds another run's output is refused (see -output_clear, -restart)"},
+      {"output_clear", T::Flag, "false", 0, 0, "",
+       "first remove the files of an earlier run from the -output directory (fields_*.h5, "
+       "fields.xmf, timeseries.csv, grains.csv, checkpoint*; nothing else)"},
+      {"output_interval", T::Int, "100", 1, 1e9, "steps", "steps between field outputs"},
+      {"series_interval", T::Int, "0", 0, 1e9, "steps",
+       "steps between rows of timeseries.csv and grains.csv; 0 = with every field output"},
+      {"coord_margin", T::Real, "4", 0, 1e6, "radii",
+       "coordination number: grains averaged inside the solid's bounding box shrunk by this "
+       "many radii per side (4 = the paper's 32 dx R/8)"},
+      {"checkpoint_interval", T::Int, "0", 0, 1e9, "steps",
+       "steps between checkpoints (OUTPUT/checkpoint_<step>/, the newest kept); 0 = none"},
+      {"restart", T::String, "", 0, 0, "",
+       "continue from a checkpoint directory, or from an output directory's newest checkpoint"},
+      {"monitor_interval", T::Int, "100", 1, 1e9, "steps", "steps between progress lines"},
+  });
+  add("Testing and checks", {
+      {"test_nan_step", T::Int, "-1", -1, 1e9, "steps",
+       "test only: put a NaN into one cell of the right-hand side at this step (-1: never)"},
+      {"test_nan_repeat", T::Flag, "false", 0, 0, "",
+       "test only: inject the NaN at every attempt of -test_nan_step and every later step"},
+      {"test_noise", T::Real, "0", 0, 1e12, "1/t0",
+       "test only: add A xi to every slot's rate, xi uniform in [-1, 1] per cell, slot and "
+       "right-hand-side evaluation (xi-like noise; c untouched, so int c stays exact)"},
       {"test_velocity", T::String, "", 0, 0, "t0/l0",
        "test only: impose this velocity 'vx,vy[,vz]' on every grain (replaces -model)"},
-      {"block_length", T::Real, "0", 0, 1e6, "voxels",
-       "block_chain: grain length along the chain; 0 = 2R"},
-      {"pore_radius", T::Real, "0", 0, 1e6, "voxels", "block_chain: pore radius on each GB; 0 = R/2"},
       {"allow_unused_options", T::Flag, "false", 0, 0, "",
-       "do not fail on options that nothing reads"},
+       "do not fail on options that nothing reads or that have no effect in this run"},
+  });
+  return t;
+}
+
+std::vector<PrefixRule> pfsinter_petsc_prefixes() {
+  return {
+      {"ts_", "", "time stepping (PETSc TS): -ts_type euler, rk, ssp or arkimex (default euler), "
+                  "-ts_max_time, -ts_max_steps, -ts_adapt_type, -ts_rk_type, ..."},
+      {"contact_", "model=mdi", "the MDi contact solve (KSPLSQR): -contact_ksp_rtol, "
+                                "-contact_ksp_max_it, -contact_ksp_converged_reason"},
+      {"snes_", "ts_type=arkimex", "the implicit solve of -ts_type arkimex (Newton)"},
+      {"ksp_", "ts_type=arkimex", "its linear solve (default CG)"},
+      {"pc_", "ts_type=arkimex", "its preconditioner (default Jacobi)"},
   };
+}
+
+RunContext run_context(const Options& o) {
+  return {{"scene", o.choice("scene")},
+          {"model", o.choice("model")},
+          {"test_velocity", o.is_set("test_velocity") ? o.str("test_velocity") : ""}};
+}
+
+std::string pfsinter_help_text() {
+  std::ostringstream o;
+  o << "pfsinter: phase-field simulation of solid-state sintering (grand-potential "
+       "multi-phase-field model; grain motion DO, ADV-mu or MDi).\n"
+       "Usage: [mpirun -n P] pfsinter [-options_file FILE] [-name value ...]; the command line "
+       "overrides the file.\n\n"
+    << Options(pfsinter_option_table()).help_text("pfsinter")
+    << "\nPETSc options that apply (see the PETSc manual pages):\n";
+  for (const auto& p : pfsinter_petsc_prefixes()) {
+    o << "  -" << p.prefix << "*\n"
+      << wrap_text(p.help + (p.when.empty() ? "" : " (only with " + describe_when(p.when) + ")"), 6);
+  }
+  o << "  -log_view\n" << wrap_text("where the time went, printed at the end of the run", 6)
+    << "\n"
+    << wrap_text("An option that nothing reads (a misspelling) is an error, and so is one that "
+                 "has no effect in this run (an option of another scene or velocity model, "
+                 "-contact_ksp_* without -model mdi); -allow_unused_options true runs anyway. "
+                 "Scheme options are exempt, so that one options file serves every -ts_type: "
+                 "the options of another TS type (-ts_rk_type with -ts_type euler), "
+                 "-imex_diffusion_factor and -snes_*/-ksp_*/-pc_* are accepted with any "
+                 "-ts_type; the values of -ts_rk_type, -ts_ssp_type and -ts_arkimex_type are "
+                 "checked all the same.", 0)
+    << wrap_text("-ts_max_time must be > 0; -ts_max_steps 0 writes the initial state only.", 0);
+  return o.str();
 }
 
 Params read_params(const Options& o) {
@@ -130,6 +207,11 @@ Params read_params(const Options& o) {
   r.mu_init = o.choice("mu_init");
   r.mu_init_scale = o.real("mu_init_scale");
   r.output = o.str("output");
+  r.output_clear = o.flag("output_clear");
+  if (r.output_clear && r.output.empty())
+    throw InputError("option -output_clear has no effect without -output");
+  if (r.output_clear && o.is_set("restart"))
+    throw InputError("option -output_clear: a -restart continues the output, it cannot clear it");
   r.output_interval = static_cast<int>(o.integer("output_interval"));
   r.series_interval = static_cast<int>(o.integer("series_interval"));
   r.coord_margin = o.real("coord_margin");
@@ -165,6 +247,8 @@ Params read_params(const Options& o) {
   v.limiter = parse_limiter(o.choice("advection"));
   const std::string tv = o.str("test_velocity");
   if (!tv.empty()) {
+    if (o.is_set("model"))
+      throw InputError("option -model has no effect with -test_velocity (which replaces the velocity model)");
     v.model = MotionModel::Imposed;
     std::stringstream ss(tv);
     std::string part;
@@ -193,6 +277,7 @@ Params read_params(const Options& o) {
   m.D_gb = o.real("D_gb");
   if (r.dim == 2 && o.is_set("nz") && r.nz > 1)
     throw InputError("option -nz = " + std::to_string(r.nz) + " needs -dim 3");
+  check_applicable(o, pfsinter_petsc_prefixes(), run_context(o));
   return p;
 }
 

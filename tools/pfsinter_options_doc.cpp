@@ -28,14 +28,26 @@ std::string reference() {
        "one `-name value` per line (`#` starts a comment), and pass it with "
        "`-options_file FILE`; options on the command line override the file's (e.g. "
        "`pfsinter -options_file options/two_particle.opts -radius 8 -output out/r8`). "
-       "PETSc's own time-stepping options are given the same way: `-ts_type euler|rk|ssp`, "
-       "`-ts_max_time` (end time; the default depends on the scene) and `-ts_max_steps` (default "
-       "explicit Euler, no step limit). "
+       "PETSc's own options are given the same way (see the last section). "
        "An option that nothing reads (a misspelling, an option of another tool) is an error "
-       "reported before the run starts, unless `-allow_unused_options true` is given. "
+       "reported before the run starts, and so is an option that has no effect in this run "
+       "(column *applies with*: an option of another scene or velocity model, e.g. "
+       "`-displacement` with `-model do`), unless `-allow_unused_options true` is given. "
+       "Scheme options are exempt, so that one options file serves every `-ts_type`: "
+       "`-imex_diffusion_factor`, the options of another TS type (`-ts_rk_type` with "
+       "`-ts_type euler`) and `-snes_*`/`-ksp_*`/`-pc_*` are accepted with any `-ts_type` (the "
+       "values of `-ts_rk_type`, `-ts_ssp_type` and `-ts_arkimex_type` are checked all the "
+       "same). Options about the output (`-output_interval`, ...) are accepted without "
+       "`-output`, so that options files can set them. "
        "Values out of the range below, non-numbers and unknown choices are errors too, each "
        "reported in one line naming the option. `pfsinter -help` prints the same table.\n\n";
   o << pfs::Options(pfs::pfsinter_option_table()).markdown();
+  o << "\n## PETSc options\n\n| prefix | what | applies with |\n|---|---|---|\n";
+  for (const auto& p : pfs::pfsinter_petsc_prefixes())
+    o << "| `-" << p.prefix << "*` | " << p.help << " | " << pfs::describe_when(p.when) << " |\n";
+  o << "| `-log_view` | where the time went, printed at the end of the run | |\n\n"
+       "`-ts_max_time` (the end time; the default depends on the scene) must be > 0; "
+       "`-ts_max_steps 0` writes the initial state only.\n";
   return o.str();
 }
 

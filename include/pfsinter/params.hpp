@@ -38,6 +38,7 @@ struct RunParams {
   std::string mu_init = "gibbs_thomson";
   double mu_init_scale = 1.0;  // multiplies the Gibbs–Thomson start (relaxation tests)
   std::string output;         // directory ("" = no output)
+  bool output_clear = false;  // remove an earlier run's files from it first
   int output_interval = 100;  // steps between outputs
   int series_interval = 0;    // steps between time-series rows (0: with the outputs)
   double coord_margin = 4;    // coordination: box shrink per side [radii]
@@ -64,8 +65,16 @@ struct Params {
 };
 
 std::vector<OptionSpec> pfsinter_option_table();
+// PETSc's option prefixes pfsinter passes on, and when each applies (-contact_*: MDi).
+std::vector<PrefixRule> pfsinter_petsc_prefixes();
+// What decides whether an option has an effect: -scene, -model, -test_velocity. The scheme
+// (-ts_type) is not in it: scheme options may be shared by one options file (pfsinter -help).
+RunContext run_context(const Options& o);
+// The whole -help: the grouped table, the PETSc prefixes, the rules.
+std::string pfsinter_help_text();
 
-// Reads and validates every option of the table (InputError on bad input).
+// Reads and validates every option of the table (InputError on bad input), then checks that
+// every option the user gave has an effect in this run (check_applicable).
 Params read_params(const Options& opts);
 
 }  // namespace pfs

@@ -56,4 +56,21 @@ expect(not missing, f"every -help option is in the reference (missing: {missing}
 wrong = [n for n, d in opts if n in table and (table[n] or "(none)") != d]
 expect(not wrong, f"defaults agree with -help (differ: {wrong})")
 expect(len(table) == len(opts), f"no option in the reference that -help lacks ({len(table)})")
+# -help: pfsinter's own, grouped, before (and without) PETSc's generic help; once on 2 ranks.
+expect(help_text.startswith("pfsinter: phase-field simulation"), "-help starts with pfsinter's line")
+expect("PETSc programs" not in help_text and "-on_error_abort" not in help_text,
+       "no generic PETSc help in -help")
+groups = ["\nScene\n", "\nModel and grain motion\n", "\nMDi (-model mdi)\n", "\nTime stepping\n",
+          "\nOutput and restart\n", "\nTesting and checks\n", "\nPETSc options that apply"]
+where = [help_text.find(g) for g in groups]
+expect(all(w >= 0 for w in where) and where == sorted(where), f"-help groups in order: {where}")
+expect(all(f"## {g.strip()}" in text for g in groups[:-1]) and "## PETSc options" in text,
+       "docs/options.md has the same groups")
+expect("-contact_*" in help_text and "-snes_*" in help_text and "-log_view" in help_text,
+       "-help lists the PETSc prefixes that apply")
+mpiexec = os.environ.get("MPIEXEC", "mpiexec")
+two = subprocess.run([mpiexec, "--oversubscribe", "-n", "2", exe, "-help"], capture_output=True, text=True,
+                     env=env)
+expect(two.returncode == 0 and two.stdout.count("\nScene\n") == 1 and two.stdout == help_text,
+       f"mpirun -n 2 pfsinter -help prints it once (exit {two.returncode})")
 finish()
