@@ -40,6 +40,7 @@ add_library(pfsinter_lib
   src/record.cpp
   src/checkpoint.cpp
   src/imex.cpp
+  src/grid_fit.cpp
   src/run.cpp
 )
 target_include_directories(pfsinter_lib PUBLIC include ${METIS_INCLUDE_DIR})

@@ -1,0 +1,114 @@
+#include "pfsinter/grid_fit.hpp"
+
+#include <petscsys.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "pfsinter/options.hpp"
+
+namespace pfs {
+
+namespace {
+
+// Peak RSS per cell = a + b·dof [bytes], the difference of 3D runs of 0.73e6 and 1.73e6 cells
+// at dof 9 and 28 (-scene grid, -ts_max_steps 1, /usr/bin/time -v; 2026-12-16): the state,
+// the ghosted copy, the TS's work vectors, the cell cache, the IMEX Jacobian. Default variant
+// of each type (rk 3bs, ssp rks2, arkimex 3); rk types with more stages need more.
+struct PerCell {
+  double a, b;
+};
+
+PerCell scheme_cost(const std::string& ts_type) {
+  if (ts_type == "rk") return {84, 100};
+  if (ts_type == "ssp") return {84, 52};
+  if (ts_type == "arkimex") return {392, 252};
+  return {84, 44};  // euler
+}
+
+PerCell motion_cost(const std::string& motion) {
+  if (motion == "mdi") return {44, 24};   // GB jump field, contact caches
+  if (motion == "do") return {0, 0};
+  return {16, 16};                        // advmu, imposed: the advected h per slot
+}
+
+constexpr double kOutputPerDof = 12;      // field output: the 1-dof copy and HDF5's buffers
+constexpr double kFixedPerRank = 50e6;    // PETSc, MPI, HDF5 and the program (measured 43 MB)
+
+}  // namespace
+
+double estimate_run_bytes(const RunShape& r, int ranks) {
+  const PerCell s = scheme_cost(r.ts_type), m = motion_cost(r.motion);
+  const double b = s.b + m.b + (r.output ? kOutputPerDof : 0.0);
+  return r.cells * (s.a + m.a + b * r.dof) + kFixedPerRank * ranks;
+}
+
+double mem_available_bytes() {
+  std::ifstream f("/proc/meminfo");
+  std::string key;
+  double kb = 0;
+  std::string unit;
+  while (f >> key >> kb) {
+    std::getline(f, unit);
+    if (key == "MemAvailable:") return kb * 1024.0;
+  }
+  return -1;
+}
+
+std::string format_bytes(double bytes) {
+  char buf[64];
+  if (bytes >= 1e9) std::snprintf(buf, sizeof buf, "%.3g GB", bytes / 1e9);
+  else std::snprintf(buf, sizeof buf, "%.3g MB", bytes / 1e6);
+  return buf;
+}
+
+void check_index_range(const long long n[3], int dim, int dof) {
+  double cells = 1;
+  for (int d = 0; d < dim; ++d) cells *= static_cast<double>(n[d]);
+  const double unknowns = cells * dof;
+  if (unknowns <= static_cast<double>(PETSC_MAX_INT)) return;
+  std::ostringstream o;
+  o << "the grid " << n[0] << " x " << n[1];
+  if (dim == 3) o << " x " << n[2];
+  o << " cells with " << dof << " fields per cell has " << format_number(unknowns)
+    << " unknowns, more than PETSc's 32-bit indices allow (" << PETSC_MAX_INT
+    << "): use smaller -nx/-ny" << (dim == 3 ? "/-nz" : "") << " or -radius";
+  throw InputError(o.str());
+}
+
+void check_memory(MPI_Comm comm, const RunShape& r) {
+  int size = 1, rank = 0;
+  MPI_Comm_size(comm, &size);
+  MPI_Comm_rank(comm, &rank);
+  // The ranks of one node share its memory: compare each node's share with its MemAvailable.
+  MPI_Comm node;
+  MPI_Comm_split_type(comm, MPI_COMM_TYPE_SHARED, rank, MPI_INFO_NULL, &node);
+  int node_size = 1, node_rank = 0;
+  MPI_Comm_size(node, &node_size);
+  MPI_Comm_rank(node, &node_rank);
+  double avail = node_rank == 0 ? mem_available_bytes() : 0;
+  MPI_Bcast(&avail, 1, MPI_DOUBLE, 0, node);
+  MPI_Comm_free(&node);
+  const double total = estimate_run_bytes(r, size);
+  const double share = total * node_size / size;
+  // The node with the least to spare speaks for all: every rank gets the same answer.
+  struct {
+    double v;
+    int r;
+  } in = {avail >= 0 ? share - avail : -1e300, rank}, out;
+  MPI_Allreduce(&in, &out, 1, MPI_DOUBLE_INT, MPI_MAXLOC, comm);
+  double worst[2] = {share, avail};
+  MPI_Bcast(worst, 2, MPI_DOUBLE, out.r, comm);
+  std::string where = size > 1 ? " for " + count_of(size, "rank") : "";
+  PetscPrintf(comm, "pfsinter: memory: about %s estimated%s (-ts_type %s); %s available\n",
+              format_bytes(total).c_str(), where.c_str(), r.ts_type.c_str(),
+              worst[1] >= 0 ? format_bytes(worst[1]).c_str() : "unknown");
+  if (out.v > 0)
+    throw InputError("the grid does not fit in memory: about " + format_bytes(worst[0]) +
+                     " needed on one node, " + format_bytes(worst[1]) +
+                     " available (MemAvailable); use a smaller grid (-radius, -nx/-ny/-nz) or "
+                     "more nodes");
+}
+
+}  // namespace pfs

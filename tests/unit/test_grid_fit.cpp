@@ -1,0 +1,68 @@
+// Whether a grid can be made: the index range and the memory estimate (grid_fit.hpp).
+#include <gtest/gtest.h>
+
+#include "pfsinter/grid_fit.hpp"
+#include "pfsinter/options.hpp"
+
+using namespace pfs;
+
+TEST(GridFit, IndexRangeIsCheckedBeforeTheDMDA) {
+  const long long small[3] = {1000, 1000, 700}, big[3] = {100000, 100000, 100000};
+  EXPECT_NO_THROW(check_index_range(small, 3, 3));  // 2.1e9 unknowns: just inside
+  try {
+    check_index_range(big, 3, 3);
+    ADD_FAILURE() << "1e15 cells passed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("-nx/-ny/-nz"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("2147483647"), std::string::npos) << e.what();
+  }
+  const long long flat[3] = {100000, 100000, 1};  // 2D: z does not count
+  EXPECT_THROW(check_index_range(flat, 2, 3), InputError);
+  const long long ok2d[3] = {20000, 20000, 100000};
+  EXPECT_NO_THROW(check_index_range(ok2d, 2, 3));
+}
+
+// The estimate against peak RSS measured after it was calibrated (/usr/bin/time -v,
+// pfsinter -dim 3 -scene grid -radius 6 -nx n -ny n -nz n -ts_max_steps 1, 1 rank).
+TEST(GridFit, EstimateFollowsTheMeasuredPeak) {
+  struct Case {
+    double cells;
+    int dof;
+    const char* ts;
+    const char* motion;
+    bool output;
+    double peak_kb;
+  };
+  const Case cases[] = {
+      {64000, 3, "euler", "do", false, 57736},          // 40^3, two particles
+      {512000, 3, "arkimex", "do", false, 628544},      // 80^3
+      {1728000, 9, "euler", "do", false, 852188},       // 120^3, grid_n 2
+      {1728000, 9, "rk", "do", false, 1702656},
+      {1728000, 9, "arkimex", "do", false, 4535908},
+      {1728000, 9, "euler", "mdi", false, 1291280},
+      {1728000, 9, "euler", "do", true, 1038144},
+      {1728000, 28, "euler", "do", false, 2262844},     // grid_n 3
+      {1728000, 28, "ssp", "do", false, 2640872},
+      {1728000, 28, "euler", "advmu", false, 3045828},
+  };
+  for (const Case& c : cases) {
+    RunShape r;
+    r.cells = c.cells;
+    r.dof = c.dof;
+    r.ts_type = c.ts;
+    r.motion = c.motion;
+    r.output = c.output;
+    const double est = estimate_run_bytes(r, 1), peak = c.peak_kb * 1024;
+    EXPECT_NEAR(est / peak, 1.0, 0.15) << c.cells << " cells, dof " << c.dof << " " << c.ts << " " << c.motion;
+  }
+  RunShape r;
+  r.cells = 1e6;
+  r.dof = 9;
+  EXPECT_NEAR(estimate_run_bytes(r, 2) - estimate_run_bytes(r, 1), 50e6, 1);  // a fixed part per rank
+}
+
+TEST(GridFit, MemAvailableIsRead) {
+  EXPECT_GT(mem_available_bytes(), 1e6);
+  EXPECT_EQ(format_bytes(1.23e9), "1.23 GB");
+  EXPECT_EQ(format_bytes(5.4e7), "54 MB");
+}
