@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "pfsinter/options.hpp"
 
@@ -89,7 +90,7 @@ PetscErrorCode ContactSolver::build(const GrainTable& t, const ContactSet& c, co
 }
 
 PetscErrorCode ContactSolver::solve_lsqr_dim(const ContactSet& c, int d, std::vector<double>* u,
-                                             PetscInt* its) {
+                                             PetscInt* its, std::string* failure) {
   PetscFunctionBeginUser;
   PetscScalar* b = nullptr;
   PetscCall(VecGetArray(b_, &b));
@@ -100,10 +101,15 @@ PetscErrorCode ContactSolver::solve_lsqr_dim(const ContactSet& c, int d, std::ve
   KSPConvergedReason reason;
   PetscCall(KSPGetConvergedReason(ksp_, &reason));
   PetscCall(KSPGetIterationNumber(ksp_, its));
-  PetscCheck(reason > 0, comm_, PETSC_ERR_NOT_CONVERGED,
-             "contact LSQR (dimension %d) did not converge: %s after %" PetscInt_FMT
-             " iterations (see -contact_ksp_max_it, -contact_ksp_rtol)",
-             d, KSPConvergedReasons[reason], *its);
+  if (reason <= 0) {  // a result for the caller to act on, not a PETSc error (TS callbacks)
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "the contact LSQR did not converge (%s after %lld iterations in %c): raise "
+                  "-contact_ksp_max_it or -contact_ksp_rtol",
+                  KSPConvergedReasons[reason], static_cast<long long>(*its), "xyz"[d]);
+    *failure = buf;
+    PetscFunctionReturn(0);
+  }
   // Every rank needs every grain's displacement (velocities of all slots' grains).
   PetscCall(VecScatterBegin(toall_, x_, xall_, INSERT_VALUES, SCATTER_FORWARD));
   PetscCall(VecScatterEnd(toall_, x_, xall_, INSERT_VALUES, SCATTER_FORWARD));
@@ -122,7 +128,8 @@ PetscErrorCode ContactSolver::solve_lsqr(const GrainTable& t, const ContactSet& 
   for (int d = 0; d < t.dim; ++d) {
     const double t0 = MPI_Wtime();
     std::fill(u.begin(), u.end(), 0.0);
-    if (c.n_global > 0) PetscCall(solve_lsqr_dim(c, d, &u, &out->lsqr_iterations[d]));
+    if (c.n_global > 0) PetscCall(solve_lsqr_dim(c, d, &u, &out->lsqr_iterations[d], &out->failure));
+    if (!out->failure.empty()) PetscFunctionReturn(0);
     remove_component_mean(t, &u);
     out->lsqr_seconds[d] = MPI_Wtime() - t0;
     for (size_t g = 0; g < u.size(); ++g) out->lsqr[g][d] = u[g];
@@ -172,7 +179,9 @@ PetscErrorCode ContactSolver::solve(const GrainTable& t, const ContactSet& c, Di
   out->method = m;
   out->lsqr.clear();
   out->linear.clear();
+  out->failure.clear();
   if (m != DisplacementMethod::Linear) PetscCall(solve_lsqr(t, c, out));
+  if (!out->failure.empty()) PetscFunctionReturn(0);
   if (m != DisplacementMethod::Lsqr) PetscCall(solve_linear(t, c, out));
   if (m == DisplacementMethod::Both)
     for (int d = 0; d < t.dim; ++d) rmse_rrmse(out->lsqr, out->linear, d, &out->rmse[d], &out->rrmse[d]);

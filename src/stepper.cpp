@@ -172,6 +172,23 @@ PetscErrorCode stage_check(TS ts, PetscReal, Vec Y, PetscBool* accept) {
   PetscFunctionReturn(0);
 }
 
+// A failure found before the step (pre-step): the state at its start is the last good one;
+// write it now. TSStep still takes the step; the post-step rolls it back and stops the run.
+PetscErrorCode stop_before_step(Stepper* s, Vec U, const std::string& why) {
+  PetscFunctionBeginUser;
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "step %lld (t = %.6g): %s; stopped, the last good state "
+                "(t = %.6g) is written", static_cast<long long>(s->step_prev + 1), s->t_prev,
+                why.c_str(), s->t_prev);
+  s->failure = buf;
+  try {
+    PetscCall(stepper_record(s, U, s->step_prev, s->t_prev, true));
+  } catch (const std::exception& e) {
+    s->failure = e.what();
+  }
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode pre_step(TS ts) {
   PetscFunctionBeginUser;
   void* ctx;
@@ -190,8 +207,7 @@ PetscErrorCode pre_step(TS ts) {
                         &s->last, s->imex, s->run.imex_diffusion_factor));
   double dt = s->last.dt;
   if (!(dt > 0) || !std::isfinite(dt)) {
-    s->failure = "the computed stable step is not positive and finite (state corrupted?)";
-    PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
+    PetscCall(stop_before_step(s, U, "the computed stable step is not positive and finite (state corrupted?)"));
     PetscFunctionReturn(0);
   }
   if (s->reject_scale < 1) {
@@ -218,6 +234,10 @@ PetscErrorCode pre_step(TS ts) {
       PetscCall(s->motion->update(*s->grid, s->model, U, s->Uloc, dt * mp.interval,
                                   &s->motion_report));
       s->time_motion += MPI_Wtime() - t0;
+      if (!s->motion_report.failure.empty()) {
+        PetscCall(stop_before_step(s, U, s->motion_report.failure));
+        PetscFunctionReturn(0);
+      }
       if (s->motion_report.limit_factor < 1) ++s->limited_steps;
     }
     // ADV-μ and imposed velocities do not depend on Δt: the ordinary CFL limit applies.
@@ -269,12 +289,16 @@ PetscErrorCode post_step(TS ts) {
   void* ctx;
   PetscCall(TSGetApplicationContext(ts, &ctx));
   auto* s = static_cast<Stepper*>(ctx);
-  if (!s->failure.empty()) PetscFunctionReturn(0);
   Vec U;
+  PetscCall(TSGetSolution(ts, &U));
+  if (!s->failure.empty()) {  // the pre-step stopped the run: undo the step TSStep took
+    PetscCall(roll_back(s, ts, U));
+    PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
+    PetscFunctionReturn(0);
+  }
   PetscReal t;
   PetscInt step;
   TSConvergedReason reason;
-  PetscCall(TSGetSolution(ts, &U));
   PetscCall(TSGetTime(ts, &t));
   PetscCall(TSGetStepNumber(ts, &step));
   PetscCall(TSGetConvergedReason(ts, &reason));
@@ -338,6 +362,43 @@ PetscErrorCode post_step(TS ts) {
   PetscFunctionReturn(0);
 }
 
+// -ts_rk_type, -ts_ssp_type, -ts_ssp_nstages, -ts_arkimex_type of a type other than the run's:
+// set on a throw-away TS of their type, so that a bad value is an error with any -ts_type.
+PetscErrorCode check_other_scheme_options(MPI_Comm comm, const char* run_type) {
+  PetscFunctionBeginUser;
+  struct Scheme {
+    const char* type;
+    const char* option;
+    PetscErrorCode (*set)(TS, const char*);
+  };
+  const Scheme schemes[] = {{TSRK, "-ts_rk_type", TSRKSetType},
+                            {TSSSP, "-ts_ssp_type", TSSSPSetType},
+                            {TSARKIMEX, "-ts_arkimex_type", TSARKIMEXSetType}};
+  for (const Scheme& sc : schemes) {
+    char value[256];
+    PetscBool set = PETSC_FALSE;
+    PetscCall(PetscOptionsGetString(nullptr, nullptr, sc.option, value, sizeof value, &set));
+    if (!set || !std::strcmp(run_type, sc.type)) continue;
+    TS probe;
+    PetscCall(TSCreate(comm, &probe));
+    PetscCall(TSSetType(probe, sc.type));
+    std::string err;
+    try {
+      parse_petsc_options([&] { return sc.set(probe, value); });
+    } catch (const InputError& e) {
+      err = e.what();
+    }
+    PetscCall(TSDestroy(&probe));
+    if (!err.empty()) throw InputError(err);
+  }
+  PetscInt nstages;
+  PetscBool set = PETSC_FALSE;
+  PetscCall(PetscOptionsGetInt(nullptr, nullptr, "-ts_ssp_nstages", &nstages, &set));
+  if (set && nstages < 1)
+    throw InputError("option -ts_ssp_nstages = " + std::to_string(nstages) + " must be >= 1");
+  PetscFunctionReturn(0);
+}
+
 }  // namespace
 
 PetscErrorCode stepper_setup(Stepper* s) {
@@ -357,9 +418,17 @@ PetscErrorCode stepper_setup(Stepper* s) {
   TSAdapt adapt;
   PetscCall(TSGetAdapt(s->ts, &adapt));
   PetscCall(TSAdaptSetType(adapt, TSADAPTNONE));
-  PetscCall(TSSetFromOptions(s->ts));
+  parse_petsc_options([&] { return TSSetFromOptions(s->ts); });
   PetscReal tmax;
+  PetscInt max_steps;
   PetscCall(TSGetMaxTime(s->ts, &tmax));
+  PetscCall(TSGetMaxSteps(s->ts, &max_steps));
+  // 0 steps is allowed (it writes the initial state); no time or negative steps is not.
+  if (!(tmax > 0))
+    throw InputError("option -ts_max_time = " + format_number(tmax) + " must be > 0 (the end time)");
+  if (max_steps < 0)
+    throw InputError("option -ts_max_steps = " + std::to_string(max_steps) +
+                     " must be >= 0 (0 writes the initial state only)");
   s->t_end = tmax;
   // The callbacks follow the scheme chosen at run time.
   TSType type;
@@ -376,10 +445,8 @@ PetscErrorCode stepper_setup(Stepper* s) {
     throw InputError("option -ts_arkimex_fully_implicit: not supported (the implicit part is "
                      "the diffusion only)");
   // Scheme options of the other types are not errors: one options file serves every type.
-  for (const char* o : {"-ts_rk_type", "-ts_ssp_type", "-ts_ssp_nstages", "-ts_arkimex_type"}) {
-    PetscBool has;
-    PetscCall(PetscOptionsHasName(nullptr, nullptr, o, &has));
-  }
+  // Their values are checked all the same, on a TS of their type that is thrown away.
+  PetscCall(check_other_scheme_options(comm, type));
   PetscCall(TSSetRHSFunction(s->ts, nullptr, rhs_callback, s));
   if (s->imex) {
     PetscCall(imex_block_fills(*s->grid));
@@ -405,7 +472,7 @@ PetscErrorCode stepper_setup(Stepper* s) {
     PetscCall(KSPGetPC(ksp, &pc));
     PetscCall(PCSetType(pc, PCJACOBI));
     PetscCall(KSPSetTolerances(ksp, 1e-10, 1e-11, PETSC_DEFAULT, 1000));
-    PetscCall(SNESSetFromOptions(snes));
+    parse_petsc_options([&] { return SNESSetFromOptions(snes); });
     // Viewers PETSc reads only inside the solves: known, so not "unused".
     for (const char* o : {"-snes_converged_reason", "-ksp_converged_reason", "-snes_view",
                           "-ksp_view", "-ts_view"}) {

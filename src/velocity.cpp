@@ -44,7 +44,7 @@ PetscErrorCode GrainMotion::init(const Grid& g, const Scene& s, Vec U) {
     PetscCall(KSPCreate(comm_, &probe));
     PetscCall(KSPSetOptionsPrefix(probe, "contact_"));
     PetscCall(KSPSetType(probe, KSPLSQR));
-    PetscCall(KSPSetFromOptions(probe));
+    parse_petsc_options([&] { return KSPSetFromOptions(probe); });
     PetscCall(KSPDestroy(&probe));
   }
   PetscFunctionReturn(0);
@@ -327,6 +327,10 @@ PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, 
   }
   Displacements disp;
   PetscCall(solver_.solve(table_, rows, p_.displacement, &disp));
+  if (!disp.failure.empty()) {  // nothing moves; the stepper stops the run
+    rep->failure = disp.failure;
+    PetscFunctionReturn(0);
+  }
   rep->rrmse = disp.rrmse;
   for (int d = 0; d < 3; ++d) rep->lsqr_iterations += disp.lsqr_iterations[d];
   std::vector<Vec3> u = disp.used();

@@ -142,6 +142,7 @@ PetscErrorCode run(const Options& o) {
                         offprocess_nonzeros(s.contacts, own), o.choice("partition").c_str(), size));
   Displacements r;
   PetscCall(solver.solve(s.grains, local, method, &r));
+  if (!r.failure.empty()) throw InputError(r.failure);
   print_results(r);
   if (!out.empty()) write_csv(out, s, r);
   PetscFunctionReturn(0);

@@ -22,6 +22,9 @@ struct Displacements {
   std::array<double, 3> lsqr_seconds = {0, 0, 0}, linear_seconds = {0, 0, 0};
   std::array<double, 3> slope = {0, 0, 0};        // m_d of the linear fit
   std::array<double, 3> rmse = {0, 0, 0}, rrmse = {0, 0, 0};  // only for Both
+  // Why LSQR did not converge ("" when it did): a result, not a PETSc error, so that a time
+  // step can stop the run cleanly. The displacements are then incomplete: do not use them.
+  std::string failure;
   // The displacement the time loop uses: LSQR unless only the linear fit was asked for.
   const std::vector<Vec3>& used() const { return method == DisplacementMethod::Linear ? linear : lsqr; }
 };
@@ -36,6 +39,7 @@ class ContactSolver {
   ContactSolver& operator=(const ContactSolver&) = delete;
 
   PetscErrorCode build(const GrainTable& t, const ContactSet& c, const Ownership& own);
+  // Non-convergence of LSQR is reported in out->failure (PETSc errors only for real errors).
   PetscErrorCode solve(const GrainTable& t, const ContactSet& c, DisplacementMethod m,
                        Displacements* out);
   Mat matrix() const { return C_; }
@@ -43,7 +47,8 @@ class ContactSolver {
  private:
   PetscErrorCode destroy();
   PetscErrorCode solve_lsqr(const GrainTable& t, const ContactSet& c, Displacements* out);
-  PetscErrorCode solve_lsqr_dim(const ContactSet& c, int d, std::vector<double>* u, PetscInt* its);
+  PetscErrorCode solve_lsqr_dim(const ContactSet& c, int d, std::vector<double>* u, PetscInt* its,
+                                std::string* failure);
   PetscErrorCode solve_linear(const GrainTable& t, const ContactSet& c, Displacements* out);
 
   MPI_Comm comm_;

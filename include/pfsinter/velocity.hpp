@@ -33,6 +33,7 @@ struct MotionReport {
   std::array<double, 3> rrmse = {0, 0, 0};  // -displacement both: LSQR vs linear fit
   PetscInt lsqr_iterations = 0;
   PetscInt remapped = 0;      // grains moved to another slot
+  std::string failure;        // MDi: the contact solve failed ("": fine); velocities are 0
 };
 
 class GrainMotion {

@@ -190,13 +190,15 @@ TEST(ContactSolver, RegularLatticesExactAtSigmaZero) {
   }
 }
 
-TEST(ContactSolver, NonConvergenceIsAnError) {
+TEST(ContactSolver, NonConvergenceIsReportedNotRaised) {
+  // A PETSc error inside a TS callback would end the run in a trace: the solve reports it.
   PetscOptionsSetValue(nullptr, "-contact_ksp_max_it", "2");
   const PackingCase k = packing_case("212particles.cloud", 1.0, 7);
-  PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);
   Displacements r;
   PetscErrorCode ierr = solve_on(PETSC_COMM_WORLD, k.t, k.c, ownership_natural(k.t.size(), world_size()), DisplacementMethod::Lsqr, &r);
-  PetscPopErrorHandler();
   PetscOptionsClearValue(nullptr, "-contact_ksp_max_it");
-  EXPECT_EQ(ierr, PETSC_ERR_NOT_CONVERGED);
+  EXPECT_EQ(ierr, 0);
+  EXPECT_NE(r.failure.find("did not converge"), std::string::npos) << r.failure;
+  EXPECT_NE(r.failure.find("-contact_ksp_max_it"), std::string::npos) << r.failure;
+  EXPECT_NE(r.failure.find("2 iterations"), std::string::npos) << r.failure;
 }
