@@ -6,9 +6,9 @@ cd "$(dirname "$0")/.."
 out=out/relaxation
 mkdir -p "$out"
 for tr in 1e-12 1e-10 1e-8 1e-6 1e-5 1e-4 1e-3 1e-2 1e-1 1e2; do
-  build/pfsinter -radius 10 -model mdi -t_r "$tr" -ts_max_time 0.02 -output "$out/tr_$tr" \
+  build/pfsinter -radius 10 -model mdi -t_r "$tr" -ts_max_time 0.02 -output "$out/tr_$tr" -output_clear \
     -output_interval 100000 -monitor_interval 100000 | tail -1
 done
-build/pfsinter -radius 10 -model do -ts_max_time 0.02 -output "$out/do" -output_interval 100000 \
+build/pfsinter -radius 10 -model do -ts_max_time 0.02 -output "$out/do" -output_clear -output_interval 100000 \
   -monitor_interval 100000 | tail -1
 /usr/bin/python3 python/plot_relaxation.py "$out"

@@ -18,7 +18,7 @@ mkdir -p "$out"
 run() {  # n model
   "$exe" -scene packing -packing "$packs/$1particles.cloud" -radius 6 -eps_cells 3 -model "$2" \
     -ts_max_time "$t_end" -series_interval 25 -output_interval 1000000 -monitor_interval 100 \
-    -coord_margin 1 -checkpoint_interval 200 -output "$out/$1_$2" > "$out/$1_$2.log" 2>&1 || echo "run $1 $2 failed (see $out/$1_$2.log)"
+    -coord_margin 1 -checkpoint_interval 200 -output "$out/$1_$2" -output_clear > "$out/$1_$2.log" 2>&1 || echo "run $1 $2 failed (see $out/$1_$2.log)"
 }
 for model in mdi advmu; do
   (for n in 212 102 51; do run "$n" "$model"; done) &

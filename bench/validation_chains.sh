@@ -12,7 +12,7 @@ for f in options/validation/*_chain_*.opts; do
   case "$which" in all) ;; *) [[ $name == ${which}_* ]] || continue ;; esac
   if [ -f "$out/$name/done" ]; then continue; fi
   start=$(date +%s%N)
-  build/pfsinter -options_file "$f" -output "$out/$name" > "$out/$name.log"
+  build/pfsinter -options_file "$f" -output "$out/$name" -output_clear > "$out/$name.log"
   end=$(date +%s%N)
   echo "$name $(( (end - start) / 1000000 )) ms" | tee -a "$out/walltimes.txt"
   touch "$out/$name/done"

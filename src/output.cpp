@@ -8,7 +8,9 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <algorithm>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -47,9 +49,49 @@ void make_dirs(const std::string& dir) {
     if (mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST)
       throw InputError("option -output: cannot create directory '" + partial + "': " +
                        std::strerror(errno));
+    struct stat st;
+    if (stat(partial.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
+      partial.pop_back();
+      throw InputError("option -output: '" + partial + "' exists and is not a directory");
+    }
   }
   if (access(dir.c_str(), W_OK) != 0)
     throw InputError("option -output: directory '" + dir + "' is not writable");
+}
+
+// The files a pfsinter run writes into its output directory (and their temporaries).
+bool is_run_output(const std::string& name) {
+  auto starts = [&](const char* p) { return name.rfind(p, 0) == 0; };
+  auto ends = [&](const std::string& e) {
+    return name.size() >= e.size() && name.compare(name.size() - e.size(), e.size(), e) == 0;
+  };
+  const std::string base = ends(".tmp") ? name.substr(0, name.size() - 4) : name;
+  return (starts("fields_") && (ends(".h5") || ends(".h5.tmp"))) || base == "fields.xmf" ||
+         base == "timeseries.csv" || base == "grains.csv" || starts("checkpoint");
+}
+
+// A new run must not mix with another run's files: refuse, or remove them (-output_clear).
+void claim_dir(const std::string& dir, bool clear) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> found;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+    if (is_run_output(it->path().filename().string())) found.push_back(it->path());
+  if (ec) throw InputError("option -output: cannot list '" + dir + "': " + ec.message());
+  if (found.empty()) return;
+  if (!clear) {
+    std::sort(found.begin(), found.end());
+    throw InputError("option -output: '" + dir + "' holds the output of an earlier run (" +
+                     count_of(static_cast<long long>(found.size()), "file") + ", e.g. " +
+                     found.front().filename().string() +
+                     "); give a new directory, -output_clear to remove those files first, "
+                     "or -restart to continue that run");
+  }
+  for (const auto& f : found) {
+    fs::remove_all(f, ec);
+    if (ec)
+      throw InputError("option -output_clear: cannot remove '" + f.string() + "': " + ec.message());
+  }
 }
 
 std::string step_name(PetscInt step) {
@@ -60,7 +102,7 @@ std::string step_name(PetscInt step) {
 
 }  // namespace
 
-void Output::open(MPI_Comm comm, const std::string& dir, const Grid& g) {
+void Output::open(MPI_Comm comm, const std::string& dir, const Grid& g, OutputMode mode) {
   comm_ = comm;
   MPI_Comm_rank(comm, &rank_);
   dir_ = dir;
@@ -70,6 +112,7 @@ void Output::open(MPI_Comm comm, const std::string& dir, const Grid& g) {
   if (rank_ == 0) {
     try {
       make_dirs(dir_);
+      if (mode != OutputMode::Continue) claim_dir(dir_, mode == OutputMode::Clear);
     } catch (const InputError& e) {
       err = e.what();
     }

@@ -51,10 +51,16 @@ void require_space(MPI_Comm comm, const std::string& dir, const std::string& tar
 void quiet_write(MPI_Comm comm, const std::string& target, const std::string& partial,
                  const std::function<PetscErrorCode()>& write);
 
+// How a run treats files of an earlier run in its output directory (fields_*.h5, fields.xmf,
+// timeseries.csv, grains.csv, checkpoint*): a new run refuses them (New) or removes them
+// first (Clear, -output_clear); a restart continues them.
+enum class OutputMode { New, Clear, Continue };
+
 class Output {
  public:
-  // Creates the directory (throws InputError when it cannot be created or written).
-  void open(MPI_Comm comm, const std::string& dir, const Grid& g);
+  // Creates the directory (throws InputError when it cannot be created or written, or when
+  // it holds an earlier run's files and mode is New).
+  void open(MPI_Comm comm, const std::string& dir, const Grid& g, OutputMode mode);
   bool enabled() const { return !dir_.empty(); }
   const std::string& dir() const { return dir_; }
 
