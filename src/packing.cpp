@@ -1,5 +1,7 @@
 #include "pfsinter/packing.hpp"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -34,6 +36,9 @@ bool blank(const std::string& line) {
 }  // namespace
 
 Packing read_cloud(const std::string& path) {
+  struct stat st;
+  if (stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw InputError("packing file '" + path + "' is a directory, not a .cloud file");
   std::ifstream f(path);
   if (!f) throw InputError("cannot read packing file '" + path + "'");
   Packing p;
@@ -47,10 +52,50 @@ Packing read_cloud(const std::string& path) {
     if (v[3] <= 0.0) throw InputError(where + ": radius " + std::to_string(v[3]) + " is not positive");
     p.x.push_back({v[0], v[1], v[2]});
     p.r.push_back(v[3]);
+    p.line.push_back(n);
   }
+  if (f.bad()) throw InputError("cannot read packing file '" + path + "'");
   if (p.r.empty()) throw InputError("packing file '" + path + "' holds no particles");
   p.dim = 3;
+  check_packing(p, path);
   return p;
+}
+
+void check_packing(const Packing& p, const std::string& source) {
+  auto where = [&](PetscInt i) {
+    return p.line.empty() ? source + ": sphere " + std::to_string(i)
+                          : source + ":" + std::to_string(p.line[i]);
+  };
+  auto name = [&](PetscInt i) {
+    return p.line.empty() ? "sphere " + std::to_string(i) : "line " + std::to_string(p.line[i]);
+  };
+  for (PetscInt i = 0; i < p.size(); ++i)
+    for (double v : {p.x[i][0], p.x[i][1], p.x[i][2], p.r[i]})
+      if (!(std::fabs(v) <= kCloudMaxMagnitude))
+        throw InputError(where(i) + ": value " + format_number(v) + " is beyond " +
+                         format_number(kCloudMaxMagnitude) + " (not a sphere packing in any unit)");
+  // A duplicated or contained sphere touches its host: the touching pairs are the candidates.
+  std::string first;
+  size_t more = 0;
+  for (const Contact& c : geometric_contacts(p)) {
+    double d2 = 0;
+    for (int d = 0; d < 3; ++d) d2 += (p.x[c.a][d] - p.x[c.b][d]) * (p.x[c.a][d] - p.x[c.b][d]);
+    const double dist = std::sqrt(d2);
+    const PetscInt small = p.r[c.a] <= p.r[c.b] ? c.a : c.b, large = small == c.a ? c.b : c.a;
+    std::string what;
+    if (dist <= 1e-12 * (p.r[c.a] + p.r[c.b]))
+      what = (p.line.empty() ? source + ": spheres " + std::to_string(c.a) + " and " + std::to_string(c.b)
+                             : source + ": lines " + std::to_string(p.line[c.a]) + " and " +
+                                   std::to_string(p.line[c.b])) +
+             ": two spheres with the same centre (a duplicated line?)";
+    else if (dist + p.r[small] <= p.r[large])
+      what = where(small) + ": the sphere lies inside the one of " + name(large);
+    if (what.empty()) continue;
+    if (first.empty()) first = what;
+    else ++more;
+  }
+  if (!first.empty())
+    throw InputError(first + (more ? " (and " + std::to_string(more) + " more such pairs)" : ""));
 }
 
 Packing make_lattice(const std::string& kind, PetscInt n) {

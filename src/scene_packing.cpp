@@ -249,9 +249,16 @@ void build_packing_scene(const Params& p, Scene* s) {
   const int user[3] = {r.nx, r.ny, r.nz};
   const char* names[3] = {"nx", "ny", "nz"};
   for (int d = 0; d < 3; ++d) {
-    const PetscInt need =
-        static_cast<PetscInt>(std::ceil((hi[d] - lo[d]) / dx + 2 * kPackingMarginVoxels - 1e-9));
-    const PetscInt auto_n = static_cast<PetscInt>(std::ceil((hi[d] - lo[d] + 2 * margin) / dx - 1e-9));
+    // In double first: a packing many radii across would overflow the cell counts.
+    const double need_cells = std::ceil((hi[d] - lo[d]) / dx + 2 * kPackingMarginVoxels - 1e-9);
+    const double auto_cells = std::ceil((hi[d] - lo[d] + 2 * margin) / dx - 1e-9);
+    if (std::max(need_cells, auto_cells) > kMaxCellsPerDirection)
+      throw InputError("the packing " + r.packing + " at -radius " + fmt(r.radius) + " spans " +
+                       format_number(std::max(need_cells, auto_cells)) + " cells along " +
+                       "xyz"[d] + ", more than " + format_number(kMaxCellsPerDirection) +
+                       " (a smaller -radius, or a packing fewer radii across)");
+    const PetscInt need = static_cast<PetscInt>(need_cells);
+    const PetscInt auto_n = static_cast<PetscInt>(auto_cells);
     const PetscInt n = user[d] > 0 ? user[d] : auto_n;
     if (n < need)
       throw InputError("option -" + std::string(names[d]) + " = " + std::to_string(n) +
@@ -272,17 +279,23 @@ void build_packing_scene(const Params& p, Scene* s) {
   inv_r /= static_cast<double>(s->grains.size());
   s->mu0 = r.mu_init == "zero" ? 0.0 : 2.0 * m.gamma_s * inv_r * r.mu_init_scale;
   s->t_end = 0.01;
+  // Radii as scaled (mean = -radius) and as built (plus the neck): say which is which.
   double rmin = 1e300, rmax = 0;
   for (const auto& gr : s->grains) {
-    rmin = std::min(rmin, gr.radius);
-    rmax = std::max(rmax, gr.radius);
+    rmin = std::min(rmin, gr.radius - neck);
+    rmax = std::max(rmax, gr.radius - neck);
   }
+  char radii[256];
+  std::snprintf(radii, sizeof radii,
+                "radii %.2f..%.2f voxels (mean %s = -radius) + neck %.2f = %.2f..%.2f as built",
+                rmin / dx, rmax / dx, format_number(r.radius).c_str(), neck / dx,
+                (rmin + neck) / dx, (rmax + neck) / dx);
+  const long long cells = static_cast<long long>(s->n[0]) * s->n[1] * s->n[2];
   PetscPrintf(PETSC_COMM_WORLD,
-              "pfsinter: packing %s: %zu grains, radii %.2f..%.2f voxels (mean %g), "
-              "%d slots (gap %.2f voxels = 2 interface widths), %.3g cells\n",
-              r.packing.c_str(), s->grains.size(), rmin / dx, rmax / dx, r.radius, s->K,
-              packing_slot_gap(m) / dx,
-              static_cast<double>(s->n[0]) * static_cast<double>(s->n[1]) * static_cast<double>(s->n[2]));
+              "pfsinter: packing %s: %s, %s, %s (gap %.2f voxels = 2 interface widths), %lld "
+              "cells\n",
+              r.packing.c_str(), count_of(static_cast<long long>(s->grains.size()), "grain").c_str(),
+              radii, count_of(s->K, "slot").c_str(), packing_slot_gap(m) / dx, cells);
 }
 
 PetscErrorCode packing_initialise(const Scene& s, const Grid& g, const ModelParams& m, Vec U) {

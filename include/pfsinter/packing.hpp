@@ -16,12 +16,23 @@ struct Packing {
   int dim = 3;
   std::vector<Vec3> x;
   std::vector<double> r;
+  std::vector<long> line;  // line of each sphere in its file (empty for a lattice)
   PetscInt size() const { return static_cast<PetscInt>(r.size()); }
 };
 
-// Reads '#' header/comment lines, then one "x,y,z,r" a line. Throws InputError naming the
-// file and line for a malformed line or a negative radius, and for a missing file.
+// Reads '#' header/comment lines, then one "x,y,z,r" a line, and checks the packing
+// (check_packing). Throws InputError naming the file and line for a malformed line or a
+// radius that is not positive, naming the file for a missing one, a directory, no spheres.
 Packing read_cloud(const std::string& path);
+
+// Coordinates and radii beyond this are not a packing in any unit (and squared distances of
+// 1e300 overflow).
+constexpr double kCloudMaxMagnitude = 1e15;
+
+// Throws InputError naming `source` and the line(s) of the first sphere with a coordinate or
+// radius beyond ±kCloudMaxMagnitude, of two spheres with the same centre (a duplicated line:
+// NaN at the first step), or of a sphere inside another (d + r_small <= r_large). O(N).
+void check_packing(const Packing& p, const std::string& source);
 
 // square (2D, n×n), hex (2D triangular, n×n), cubic (3D, n³): spacing 1, neighbours touch.
 Packing make_lattice(const std::string& kind, PetscInt n);

@@ -13,6 +13,8 @@ namespace pfs {
 // Voxels kept between the packing's bounding box (radii and half an interface included)
 // and the domain boundary (MODEL.md §6).
 constexpr double kPackingMarginVoxels = 15.0;
+// The most cells along one direction a packing may span (the limit of -nx/-ny/-nz).
+constexpr double kMaxCellsPerDirection = 1 << 20;
 
 // Fills the scene (grains, domain, K, μ0, end time) from p.run.packing; InputError on bad input.
 void build_packing_scene(const Params& p, Scene* s);

@@ -53,6 +53,43 @@ TEST(Packing, BadInputNamesFileAndLine) {
   EXPECT_NE(error_of(write_temp("empty.cloud", "# only a header\n")).find("no particles"), std::string::npos);
 }
 
+TEST(Packing, ValidationNamesTheLines) {
+  // A duplicated sphere gave NaN at the first step, a contained one passed silently.
+  const std::string dup = error_of(write_temp("dup.cloud", "# h\n0,0,0,1\n1.9,0,0,1\n0,0,0,1\n"));
+  EXPECT_NE(dup.find("dup.cloud: lines 2 and 4: two spheres with the same centre"), std::string::npos) << dup;
+  // The same centre with another radius is a contained sphere.
+  const std::string same = error_of(write_temp("same.cloud", "0,0,0,1\n0,0,0,0.5\n"));
+  EXPECT_NE(same.find("same.cloud: lines 1 and 2: two spheres with the same centre"), std::string::npos) << same;
+  const std::string in = error_of(write_temp("in.cloud", "0,0,0,1\n5,0,0,2\n5.5,0.5,0,1\n"));
+  EXPECT_NE(in.find("in.cloud:3: the sphere lies inside the one of line 2"), std::string::npos) << in;
+  // Touching inside (d + r_small = r_large) counts as inside; a hair less far does not.
+  EXPECT_NE(error_of(write_temp("touch.cloud", "0,0,0,1\n0.5,0,0,0.5\n")).find("inside"), std::string::npos);
+  EXPECT_EQ(error_of(write_temp("overlap.cloud", "0,0,0,1\n0.5000001,0,0,0.5\n")), "");
+  const std::string huge = error_of(write_temp("huge.cloud", "0,0,0,1\n1e300,0,0,1\n"));
+  EXPECT_NE(huge.find("huge.cloud:2: value 1e+300 is beyond 1e+15"), std::string::npos) << huge;
+  EXPECT_NE(error_of(write_temp("bigr.cloud", "0,0,0,2e15\n")).find("bigr.cloud:1: value"), std::string::npos);
+  // Several bad pairs: the first is named, the others counted.
+  const std::string many = error_of(write_temp("many.cloud", "0,0,0,1\n0,0,0,1\n9,0,0,1\n9,0,0,1\n"));
+  EXPECT_NE(many.find("lines 1 and 2"), std::string::npos) << many;
+  EXPECT_NE(many.find("(and 1 more such pairs)"), std::string::npos) << many;
+  // A directory is not a file with no particles.
+  EXPECT_NE(error_of(PFS_TEST_TMP).find("is a directory"), std::string::npos) << error_of(PFS_TEST_TMP);
+  // Lattices have no lines: spheres by index.
+  Packing lat = make_lattice("square", 3);
+  lat.x[4] = lat.x[0];
+  try {
+    check_packing(lat, "lattice");
+    ADD_FAILURE() << "a duplicated lattice point passed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("lattice: spheres 0 and 4"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Packing, SharedPackingsPassTheValidation) {
+  for (const char* n : {"51", "212", "1037", "10245"})
+    EXPECT_EQ(error_of(std::string(PFS_PACKINGS_DIR) + "/" + n + "particles.cloud"), "") << n;
+}
+
 TEST(Packing, ContactsMatchTheSourceList10245) {
   const std::string dir = PFS_PACKINGS_DIR;
   const Packing p = read_cloud(dir + "/10245particles.cloud");
