@@ -25,7 +25,7 @@ run() {  # name options...
   log=$(nice "$exe" $BASE "$@" -output "$dir" -output_interval 100000 -monitor_interval 1000000 2>&1) || rc=$?
   local rej steps msg
   rej=$(sed -n 's/^pfsinter: \([0-9]*\) step attempts rejected.*/\1/p' <<<"$log")
-  steps=$(sed -n 's/.*done: \([0-9]*\) steps.*/\1/p' <<<"$log")
+  steps=$(sed -n 's/.*done: \([0-9]*\) steps\?.*/\1/p' <<<"$log")
   msg=$(grep -m1 "pfsinter: error" <<<"$log" | sed 's/|/\//g' || true)
   echo "$name|$*|$rc|${rej:-0}|${steps:-}|$msg" >> "$list"
   echo "stability: $name exit $rc, rejected ${rej:-0} ${msg}"

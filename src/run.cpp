@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "pfsinter/checkpoint.hpp"
+#include "pfsinter/grid_fit.hpp"
 #include "pfsinter/params.hpp"
 #include "pfsinter/scene.hpp"
 #include "pfsinter/stepper.hpp"
@@ -15,8 +16,6 @@
 namespace pfs {
 
 namespace {
-
-const char* kHelp = "pfsinter: phase-field simulation of solid-state sintering.\n";
 
 bool wants_help(int argc, char** argv) {
   for (int i = 1; i < argc; ++i)
@@ -26,6 +25,21 @@ bool wants_help(int argc, char** argv) {
   return false;
 }
 
+// What the run holds per cell, for the memory estimate: read before the TS exists.
+RunShape run_shape(const Scene& scene, const Params& p) {
+  RunShape r;
+  r.cells = static_cast<double>(scene.n[0]) * scene.n[1] * (scene.dim == 3 ? scene.n[2] : 1);
+  r.dof = scene.K + 1;
+  char type[64] = "euler";
+  PetscOptionsGetString(nullptr, nullptr, "-ts_type", type, sizeof type, nullptr);
+  r.ts_type = type;
+  const MotionModel m = p.motion.model;
+  r.motion = m == MotionModel::MDi ? "mdi" : m == MotionModel::AdvMu ? "advmu"
+             : m == MotionModel::Imposed ? "imposed" : "do";
+  r.output = !p.run.output.empty();
+  return r;
+}
+
 // Everything after PetscInitialize; InputError escapes for a one-line report.
 PetscErrorCode simulate(int* exit_code) {
   PetscFunctionBeginUser;
@@ -33,6 +47,9 @@ PetscErrorCode simulate(int* exit_code) {
   const Options opts(pfsinter_option_table());
   const Params p = read_params(opts);
   const Scene scene = build_scene(p);
+  const long long n[3] = {scene.n[0], scene.n[1], scene.n[2]};
+  check_index_range(n, scene.dim, scene.K + 1);
+  check_memory(comm, run_shape(scene, p));
 
   // Limited advection reads two cells upstream: a wider ghost layer only when grains move.
   GrainMotion motion(comm, p.motion);
@@ -54,7 +71,10 @@ PetscErrorCode simulate(int* exit_code) {
   check_unused_options();
 
   Output out;
-  out.open(comm, p.run.output, grid);
+  out.open(comm, p.run.output, grid,
+           !p.run.restart.empty() ? OutputMode::Continue
+           : p.run.output_clear   ? OutputMode::Clear
+                                  : OutputMode::New);
   st.output = &out;
   if (!p.run.restart.empty()) {
     PetscInt step;
@@ -66,12 +86,13 @@ PetscErrorCode simulate(int* exit_code) {
     PetscCall(PetscPrintf(comm, "pfsinter: restarted from %s at step %lld, t = %.6g\n",
                           p.run.restart.c_str(), static_cast<long long>(step), t));
   }
-  PetscCall(PetscPrintf(comm,
-                        "pfsinter: scene %s, %dD grid %lld x %lld x %lld, %d slots, %zu grains, "
-                        "end time %g\n",
-                        scene.kind.c_str(), scene.dim, static_cast<long long>(scene.n[0]),
-                        static_cast<long long>(scene.n[1]), static_cast<long long>(scene.n[2]),
-                        scene.K, scene.grains.size(), st.t_end));
+  std::string grid_size = std::to_string(scene.n[0]) + " x " + std::to_string(scene.n[1]);
+  if (scene.dim == 3) grid_size += " x " + std::to_string(scene.n[2]);
+  PetscCall(PetscPrintf(comm, "pfsinter: scene %s, %dD grid %s, %s, %s, end time %s\n",
+                        scene.kind.c_str(), scene.dim, grid_size.c_str(),
+                        count_of(scene.K, "slot").c_str(),
+                        count_of(static_cast<long long>(scene.grains.size()), "grain").c_str(),
+                        format_number(st.t_end).c_str()));
   const auto t0 = std::chrono::steady_clock::now();
   PetscCall(stepper_solve(&st, U));
   const double wall =
@@ -81,13 +102,13 @@ PetscErrorCode simulate(int* exit_code) {
   PetscCall(TSGetStepNumber(st.ts, &steps));
   PetscCall(TSGetTime(st.ts, &t));
   if (!st.failure.empty()) {
-    PetscCall(PetscPrintf(comm, "pfsinter: error: %s\n", st.failure.c_str()));
+    PetscCall(PetscFPrintf(comm, PETSC_STDERR, "pfsinter: error: %s\n", st.failure.c_str()));
     *exit_code = 2;
   } else {
     PetscCall(PetscPrintf(comm,
-                          "pfsinter: done: %lld steps to t = %.6g in %.2f s; max |mass drift| "
+                          "pfsinter: done: %s to t = %.6g in %.2f s; max |mass drift| "
                           "%.3e; max simplex violation projected %.3e\n",
-                          static_cast<long long>(steps), t, wall, st.max_mass_drift,
+                          count_of(steps, "step").c_str(), t, wall, st.max_mass_drift,
                           st.max_violation));
     PetscCall(PetscPrintf(comm,
                           "pfsinter: wall time %.2f s: fields %.2f s (%.0f %%), grain velocities "
@@ -107,22 +128,25 @@ PetscErrorCode simulate(int* exit_code) {
 }  // namespace
 
 int run_pfsinter(int argc, char** argv) {
+  // -help before PETSc, which would print its generic help first; once with mpirun -n P.
+  if (wants_help(argc, argv)) {
+    MPI_Init(&argc, &argv);
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    if (rank == 0) std::cout << pfsinter_help_text() << std::flush;
+    MPI_Finalize();
+    return 0;
+  }
   try {
     check_options_files(argc, argv);
   } catch (const InputError& e) {
     std::fprintf(stderr, "pfsinter: error: %s\n", e.what());
     return 1;
   }
-  if (PetscInitialize(&argc, &argv, nullptr, kHelp)) return 2;
+  if (PetscInitialize(&argc, &argv, nullptr, nullptr)) return 2;
   int code = 0;
   int rank = 0;
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
-  if (wants_help(argc, argv)) {
-    if (rank == 0) std::cout << Options(pfsinter_option_table()).help_text("pfsinter");
-    PetscOptionsClear(nullptr);
-    PetscFinalize();
-    return 0;
-  }
   try {
     if (simulate(&code)) code = 2;
   } catch (const InputError& e) {

@@ -40,7 +40,7 @@ def last_step(out):
 
 out = f"{scratch}/f2"
 p = common.run(exe, BASE + ["-dt_factor", 2], out, check=False)
-msg = [ln for ln in p.stdout.splitlines() if ln.startswith("pfsinter: error:")]
+msg = [ln for ln in p.stderr.splitlines() if ln.startswith("pfsinter: error:")]
 stopped = p.returncode == 2 and len(msg) == 1 and "rejected" in msg[0] and "last good state" in msg[0]
 recovered = p.returncode == 0 and "rejected" in p.stdout
 expect((stopped or recovered) and all_finite(out),
@@ -55,7 +55,7 @@ for name, opts in (("euler", []), ("rk", ["-ts_type", "rk"]), ("arkimex", IMEX))
 
     out = f"{scratch}/nan_repeat_{name}"
     p = common.run(exe, BASE + opts + ["-test_nan_step", 5, "-test_nan_repeat"], out, check=False)
-    msg = [ln for ln in p.stdout.splitlines() if ln.startswith("pfsinter: error:")]
+    msg = [ln for ln in p.stderr.splitlines() if ln.startswith("pfsinter: error:")]
     ok = p.returncode == 2 and len(msg) == 1 and "step 6" in msg[0] and "rejected" in msg[0]
     expect(ok and last_step(out) == 5 and all_finite(out),
            f"{name}: NaN at every attempt: exit {p.returncode}, {msg[0] if msg else 'no message'}; "

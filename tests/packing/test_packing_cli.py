@@ -38,5 +38,5 @@ start = [ln for ln in p.stdout.splitlines() if "pfsinter: packing" in ln]
 expect(p.returncode == 0, f"1-step run exits 0 (got {p.returncode}: {p.stderr[-300:]!r})")
 expect(len(start) == 1 and " slots " in start[0] and "51 grains" in start[0],
        "the packing line names the grains and the number of slots")
-expect("3D grid" in p.stdout and "done: 1 steps" in p.stdout, "3D run takes one step")
+expect("3D grid" in p.stdout and "done: 1 step to" in p.stdout, "3D run takes one step")
 common.finish()
