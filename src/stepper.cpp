@@ -176,11 +176,15 @@ PetscErrorCode stage_check(TS ts, PetscReal, Vec Y, PetscBool* accept) {
 // write it now. TSStep still takes the step; the post-step rolls it back and stops the run.
 PetscErrorCode stop_before_step(Stepper* s, Vec U, const std::string& why) {
   PetscFunctionBeginUser;
+  std::string bad;
+  PetscCall(check_state(s, U, &bad));
   char buf[512];
-  std::snprintf(buf, sizeof buf, "step %lld (t = %.6g): %s; stopped, the last good state "
-                "(t = %.6g) is written", static_cast<long long>(s->step_prev + 1), s->t_prev,
-                why.c_str(), s->t_prev);
+  std::snprintf(buf, sizeof buf, "step %lld (t = %.6g): %s; stopped, %s%s",
+                static_cast<long long>(s->step_prev + 1), s->t_prev, why.c_str(),
+                bad.empty() ? "the last good state is written" : "nothing written: the state has ",
+                bad.c_str());
   s->failure = buf;
+  if (!bad.empty()) PetscFunctionReturn(0);  // never write a bad state as a good one
   try {
     PetscCall(stepper_record(s, U, s->step_prev, s->t_prev, true));
   } catch (const std::exception& e) {
