@@ -1,5 +1,7 @@
 // Diagnostics, time-series and grain rows, progress lines and field output of the current state
 // (stepper_record): what a step leaves behind, apart from the state itself.
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -161,13 +163,14 @@ PetscErrorCode stepper_record_now(Stepper* s, Vec U, PetscInt step, double t, bo
   if (mon_due) {
     // ETA from the wall time so far and the fraction of -ts_max_time done.
     const double elapsed = MPI_Wtime() - s->wall_start;
-    const double eta = t > 0 ? elapsed * (s->t_end - t) / t : NAN;
+    char eta[32] = "-";  // none before the first step
+    if (t > 0) std::snprintf(eta, sizeof eta, "%.0f s", elapsed * (s->t_end - t) / t);
     char shape[64];  // what the scene's shape did: a row's strain, a packing's density
     if (s->scene->is_row()) std::snprintf(shape, sizeof shape, "strain %+.4e", strain);
     else std::snprintf(shape, sizeof shape, "box strain %+.4e", bstrain);
     PetscCall(PetscPrintf(PetscObjectComm((PetscObject)s->ts),
                           "step %8lld  t %.6e  dt %.4e (%s)  %s  density %.4f  "
-                          "mass drift %+.3e  F %.6e  ETA %.0f s%s\n",
+                          "mass drift %+.3e  F %.6e  ETA %s%s\n",
                           static_cast<long long>(step), t, dt, limit.c_str(), shape,
                           s->diag.density, drift, s->diag.free_energy, eta,
                           s->motion_report.limit_factor < 1 ? "  (displacement limited)" : ""));
@@ -229,8 +232,9 @@ PetscErrorCode stepper_summary(const Stepper& s, double wall) {
                         wall, s.time_fields, pct(s.time_fields), s.time_motion, pct(s.time_motion),
                         gb, solve, s.time_output, pct(s.time_output)));
   // Peak resident memory of all ranks together, per cell and in state vectors 8(K+1) B/cell.
-  PetscLogDouble mine = 0, peak = 0;
-  PetscCall(PetscMemoryGetMaximumUsage(&mine));
+  struct rusage ru;
+  getrusage(RUSAGE_SELF, &ru);
+  double mine = 1024.0 * static_cast<double>(ru.ru_maxrss), peak = 0;  // ru_maxrss in KiB
   PetscCallMPI(MPI_Allreduce(&mine, &peak, 1, MPI_DOUBLE, MPI_SUM, comm));
   const double cells = static_cast<double>(s.grid->N[0]) * s.grid->N[1] * s.grid->N[2];
   PetscCall(PetscPrintf(comm, "pfsinter: peak memory %.3g GiB (all ranks) = %.0f B/cell = %.2f state vectors\n",

@@ -45,7 +45,7 @@ PetscErrorCode GrainMotion::init(const Grid& g, const Scene& s, Vec U) {
     PetscCall(KSPCreate(comm_, &probe));
     PetscCall(KSPSetOptionsPrefix(probe, "contact_"));
     PetscCall(KSPSetType(probe, KSPLSQR));
-    PetscCall(KSPSetFromOptions(probe));
+    parse_petsc_options([&] { return KSPSetFromOptions(probe); });
     PetscCall(KSPDestroy(&probe));
   }
   PetscFunctionReturn(0);
@@ -145,9 +145,9 @@ PetscErrorCode GrainMotion::update(const Grid& g, const ModelParams& m, Vec U, V
       rep->failure = buf;
     }
   if (unresolved > 0 && !warned_no_slot_) {
-    PetscCall(PetscPrintf(comm_, "pfsinter: note: %d grain(s) within two interface widths of a slot-mate and no "
+    PetscCall(PetscPrintf(comm_, "pfsinter: note: %d grain%s within two interface widths of a slot-mate and no "
                           "free slot (K = %d; -slots adds some); the run stops if two of them touch\n",
-                          unresolved, g.K));
+                          unresolved, unresolved == 1 ? "" : "s", g.K));
     warned_no_slot_ = true;
   }
   rep->remapped = static_cast<PetscInt>(events.size());
@@ -345,6 +345,10 @@ PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, 
   }
   Displacements disp;
   PetscCall(solver_.solve(table_, rows, p_.displacement, &disp, 1e-12 * g.dx));
+  if (!disp.failure.empty()) {  // nothing moves; the stepper stops the run
+    rep->failure = disp.failure;
+    PetscFunctionReturn(0);
+  }
   rep->rrmse = disp.rrmse;
   for (int d = 0; d < 3; ++d) {
     rep->lsqr_iterations += disp.lsqr_iterations[d];

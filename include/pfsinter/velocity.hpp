@@ -36,7 +36,7 @@ struct MotionReport {
   double lsqr_seconds = 0;    // wall time of the contact solve by KSPLSQR (all dimensions)
   double linear_seconds = 0;  // ... and by the linear fit
   PetscInt remapped = 0;      // grains moved to another slot
-  std::string failure;        // non-empty: the run cannot go on (e.g. slot-mates touch)
+  std::string failure;        // non-empty: the run cannot go on (contact solve failed, slot-mates touch)
 };
 
 class GrainMotion {
