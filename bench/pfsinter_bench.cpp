@@ -6,6 +6,8 @@
 //   pfsinter-bench rhs PACKINGS_DIR      RHS throughput: 2D K=2, 3D K=4/8/12/natural, and
 //                                        K=12 vs K=2 with two active phases; ratio to STREAM
 //   pfsinter-bench rhs1 FILE [MIN_S]      RHS time of one packing at its own K (profiling)
+//   pfsinter-bench fused FILE [REPS]      the fused Euler step alone (ghost exchange + sweep),
+//                                        best of REPS, against STREAM
 //   pfsinter-bench roofline [MIN_S]       the same lattice of spheres in cache and in memory:
 //                                        time per cell of each (what bounds the RHS)
 //   pfsinter-bench contacts FILE         contact update (integrals + LSQR) and linear fit
@@ -27,6 +29,7 @@
 #include "pfsinter/rhs.hpp"
 #include "pfsinter/scene.hpp"
 #include "pfsinter/scene_packing.hpp"
+#include "pfsinter/sweep.hpp"
 
 namespace pfs {
 namespace {
@@ -268,6 +271,37 @@ int cmd_roofline(double min_s) {
   return 0;
 }
 
+// The fused explicit step alone (DO, no output): ghost exchange and sweep, best of the
+// repetitions (the least disturbed by other load), per cell; and STREAM in the same run.
+int cmd_fused(const std::string& file, int reps) {
+  const Params p = packing_params(file, 8);
+  Scene s;
+  build_packing_scene(p, &s);
+  State st;
+  if (make_state(s, p.model, &st)) return 2;
+  const double bw = stream_triad(size_t(1) << 25, 5);
+  SweepWork w;
+  StepReductions r;
+  double best_sweep = 1e300, best_scatter = 1e300;
+  for (int i = 0; i < reps; ++i) {
+    double t0 = now();
+    DMGlobalToLocal(st.g.da, st.U, INSERT_VALUES, st.Uloc);
+    const double t1 = now();
+    fused_euler_step(st.g, p.model, st.Uloc, st.U, 1e-12, &w, nullptr, SweepExtras{}, &r);
+    const double t2 = now();
+    best_scatter = std::min(best_scatter, t1 - t0);
+    best_sweep = std::min(best_sweep, t2 - t1);
+  }
+  const double cells = cells_of(s), dof = s.K + 1;
+  PetscPrintf(comm,
+              "fused ranks=%d K=%d cells=%.3g stream_GB/s=%.2f ns/cell/rank: ghost exchange %.2f "
+              "sweep %.2f step %.2f (state vector %.0f B/cell: one pass at STREAM %.2f ns)\n",
+              nranks, s.K, cells, bw / 1e9, 1e9 * best_scatter * nranks / cells,
+              1e9 * best_sweep * nranks / cells, 1e9 * (best_scatter + best_sweep) * nranks / cells,
+              8 * dof, 1e9 * 8 * dof / (bw / nranks));
+  return 0;
+}
+
 int cmd_stream() {
   for (const size_t n : {static_cast<size_t>(2e6), static_cast<size_t>(4e7)}) {
     const double bw = stream_triad(n / nranks, 10);
@@ -382,7 +416,8 @@ int main(int argc, char** argv) {
       pfs::Scene s;
       pfs::build_packing_scene(p, &s);
       pfs::report_rhs("3D packing coloured", s, p.model, 1.0, argc >= 4 ? std::atof(argv[3]) : 1.0);
-    } else if (cmd == "roofline") rc = pfs::cmd_roofline(argc >= 3 ? std::atof(argv[2]) : 1.0);
+    } else if (cmd == "fused" && argc >= 3) rc = pfs::cmd_fused(argv[2], argc >= 4 ? std::atoi(argv[3]) : 10);
+    else if (cmd == "roofline") rc = pfs::cmd_roofline(argc >= 3 ? std::atof(argv[2]) : 1.0);
     else if (cmd == "contacts" && argc >= 3) rc = pfs::cmd_contacts(argv[2], 1.0) ? 2 : 0;
     else {
       std::fprintf(stderr, "pfsinter-bench: unknown command %s\n", cmd.c_str());

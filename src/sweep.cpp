@@ -11,43 +11,70 @@
 
 namespace pfs {
 
-void SweepWork::resize(const Grid& g, const Box& b) {
+void SweepWork::resize(const Grid& g, const Box& b, PetscInt rows) {
   outer = g.dim - 1;
   planes = 2 * g.stencil_width + 1;
-  plane_size = g.dim == 2 ? b.gm[0] : b.gm[0] * b.gm[1];
+  plane_stride = g.dim == 2 ? b.gm[0] : b.gm[0] * b.gm[1];
+  plane_size = g.dim == 2 ? b.gm[0] : std::min(rows, b.gm[1]) * b.gm[0];
+  tile_first = 0;
   words = (g.K + 1 + 63) / 64;
   const size_t n = static_cast<size_t>(planes) * static_cast<size_t>(plane_size);
-  if (ring.size() != n) ring.assign(n, Derived{});
-  if (mask.size() != n * words) mask.assign(n * words, 0);
+  if (ring.size() < n) ring.assign(n, Derived{});
+  if (mask.size() < n * words) mask.assign(n * words, 0);
+  plane_base.resize(b.gm[outer]);
+  for (PetscInt p = 0; p < b.gm[outer]; ++p) plane_base[p] = (p % planes) * plane_size;
+}
+
+PetscInt sweep_tile_rows(const Grid& g, const Box& b) {
+  const double budget = 4.0 * 1024 * 1024;
+  const double row = static_cast<double>(b.gm[0]) * (2 * g.stencil_width + 1) *
+                     (8.0 * g.dof() + sizeof(SweepWork::Derived) + 8.0);
+  const PetscInt sw = g.stencil_width;
+  PetscInt rows = static_cast<PetscInt>(budget / row);
+  return std::max<PetscInt>(rows, 8 + 2 * sw);
 }
 
 namespace {
 
 inline void set_bit(std::uint64_t* mask, int a) { mask[a >> 6] |= std::uint64_t(1) << (a & 63); }
 
-// Derived values of every ghosted cell of plane p (exactly as fill_cell_cache computes them,
-// so that μ and M are the same to the bit).
 }  // namespace
 
 void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const PetscScalar* u,
                       SweepWork* w, PetscInt p) {
   const int K = g.K, dof = g.dof(), words = w->words;
-  const PetscInt ps = w->plane_size, first = (p - b.gs[w->outer]) * ps;
-  const PetscInt base = (p - b.gs[w->outer]) % w->planes * ps;
+  const PetscInt ps = w->plane_size, first = (p - b.gs[w->outer]) * w->plane_stride + w->tile_first;
+  const PetscInt base = w->plane_base[p - b.gs[w->outer]];
   for (PetscInt off = 0; off < ps; ++off) {
     const PetscScalar* uc = u + (first + off) * dof;
     SweepWork::Derived& d = w->ring[base + off];
     std::uint64_t* mk = &w->mask[static_cast<size_t>(base + off) * words];
-    for (int q = 0; q < words; ++q) mk[q] = 0;
-    const double pv = vapour_fraction(uc, K);
-    double s1 = pv, sq = pv * pv;
-    if (pv > 0) set_bit(mk, 0);
-    for (int s = 0; s < K; ++s) {
-      const double q = uc[s];
-      s1 += q;
-      sq += q * q;
-      if (q > 0) set_bit(mk, 1 + s);
+    // One pass over the slots: their sum (the vapour), Σφ² and the mask, without branches
+    // (an interface cell's slots are positive or not unpredictably).
+    double ss = 0, sq = 0;
+    if (words == 1) {
+      std::uint64_t bits = 0;
+      for (int s = 0; s < K; ++s) {
+        const double q = uc[s];
+        ss += q;
+        sq += q * q;
+        bits |= static_cast<std::uint64_t>(q > 0) << (1 + s);
+      }
+      mk[0] = bits;
+    } else {
+      for (int q = 0; q < words; ++q) mk[q] = 0;
+      for (int s = 0; s < K; ++s) {
+        const double q = uc[s];
+        ss += q;
+        sq += q * q;
+        if (q > 0) set_bit(mk, 1 + s);
+      }
     }
+    double pv = 1.0 - ss;
+    if (pv < 1e-14 && pv > -1e-14) pv = 0.0;  // vapour_fraction's snap
+    if (pv > 0) mk[0] |= 1;
+    const double s1 = pv + ss;
+    sq += pv * pv;
     model::Sums sm;
     sm.s1 = s1;
     sm.s2 = 0.5 * (s1 * s1 - sq);
@@ -91,9 +118,8 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
   PetscFunctionBeginUser;
   Box b;
   PetscCall(grid_box(g, &b));
-  w->resize(g, b);
   const Stencil st(g, b);
-  const int n = g.K + 1, dof = g.dof(), words = w->words;
+  const int n = g.K + 1, dof = g.dof(), words = (g.K + 1 + 63) / 64, od = g.dim - 1;
   const bool advect = adv && adv->active;
   const double inv_dx = 1.0 / g.dx, inv_dx2 = inv_dx * inv_dx;
   std::vector<int> list(n);
@@ -106,8 +132,16 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
   PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
         const PetscInt r0 = w->ring_index(c);
         const FaceNeighbours f = st.faces(i, j, k);
+        // Face neighbours' ring slots: the same plane's ±stride, or the next plane's same spot.
         PetscInt rn[6];
-        for (int q = 0; q < f.count; ++q) rn[q] = w->ring_index(f.idx[q]);
+        const PetscInt in_plane = r0 - w->plane_base[w->cur_plane];
+        for (int q = 0; q < f.count; ++q) {
+          const PetscInt delta = f.idx[q] - c;
+          if (f.dir[q] == od)
+            rn[q] = w->plane_base[w->cur_plane + (delta > 0 ? 1 : -1)] + in_plane;
+          else
+            rn[q] = r0 + delta;
+        }
         int na = 0;
         for (int q = 0; q < words; ++q) {
           std::uint64_t bits = w->mask[static_cast<size_t>(r0) * words + q];
@@ -208,9 +242,11 @@ struct CellState {
 CellState cell_state(const double* vals, const int* list, int n, double c, const ModelParams& m) {
   CellState st;
   // h_S and M exactly as fill_plane derives them from the stored values.
-  double s1 = 0, sq = 0;
   const bool v = n > 0 && model::is_vapour(list[0]);
-  for (int a = 0; a < n; ++a) s1 += vals[a], sq += vals[a] * vals[a];
+  double ss = 0, sq = 0;  // the grains' Σφ and Σφ², then the vapour: sweep_fill_plane's order
+  for (int a = v ? 1 : 0; a < n; ++a) ss += vals[a], sq += vals[a] * vals[a];
+  const double pv = v ? vals[0] : 0.0, s1 = pv + ss;
+  sq += pv * pv;
   model::Sums sm;
   sm.s1 = s1;
   sm.s2 = 0.5 * (s1 * s1 - sq);

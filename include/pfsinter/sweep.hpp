@@ -40,17 +40,28 @@ class SweepWork {
     double phi_v = 0, mu = 0, mob = 0, hs = 0;
     double s1 = 0, s2 = 0;  // Σφ and Σ_{a<b} φ_aφ_b over all phases: h of any phase from them
   };
-  void resize(const Grid& g, const Box& b);
+  // Sizes the ring for tiles of `rows` ghosted rows (3D: rows of y; 2D: the whole plane).
+  void resize(const Grid& g, const Box& b, PetscInt rows);
   int words = 1;  // 64-bit mask words per cell
   int planes = 3;
-  PetscInt plane_size = 1;
+  PetscInt plane_stride = 1;  // cells of one ghosted plane of the state (ghosted index step)
+  PetscInt plane_size = 1;    // cells of one ring plane: the tile's rows of a plane
   int outer = 1;  // the plane direction: y in 2D, z in 3D
   std::vector<Derived> ring;
   std::vector<std::uint64_t> mask;
+  // The ring slot of ghosted cell c within the stencil width of the plane being visited and of
+  // the tile's rows (for_each_owned_cell sets them): a step or two of planes, no division.
   PetscInt ring_index(PetscInt c) const {
-    const PetscInt p = c / plane_size;
-    return (p % planes) * plane_size + (c - p * plane_size);
+    PetscInt off = c - cur_first;
+    int pl = cur_plane;
+    while (off < 0) off += plane_stride, --pl;
+    while (off >= plane_stride) off -= plane_stride, ++pl;
+    return plane_base[pl] + off;
   }
+  std::vector<PetscInt> plane_base;  // ring offset of every ghosted plane ((p − gs) mod planes)
+  int cur_plane = 0;                  // the plane being visited (from the first ghosted one)
+  PetscInt cur_first = 0;             // ghosted index of its first cell in the tile
+  PetscInt tile_first = 0;            // offset in a plane of the tile's first ghosted row
   const Derived& at(PetscInt c) const { return ring[ring_index(c)]; }
   const std::uint64_t* bits(PetscInt c) const { return &mask[static_cast<size_t>(ring_index(c)) * words]; }
 };
@@ -74,23 +85,41 @@ void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const P
 // Visits every owned cell (i, j, k, ghosted index c) plane by plane with the ring filled for
 // the planes within the stencil width: what every pass that needs neighbours' derived values
 // uses instead of a field-sized cache.
+// Ghosted rows per tile: the ring's planes of one tile and the state rows they read stay within
+// about 4 MiB of cache (a whole 3D plane of a 144² packing is 3.6 MB of state alone).
+PetscInt sweep_tile_rows(const Grid& g, const Box& b);
+
 template <class Fn>
 PetscErrorCode for_each_owned_cell(const Grid& g, const ModelParams& m, const PetscScalar* u,
                                    const Box& b, SweepWork* w, Fn&& fn) {
   PetscFunctionBeginUser;
-  w->resize(g, b);
-  const int od = w->outer, d1 = g.dim == 3 ? 1 : 2, sw = g.stencil_width;
+  const int od = g.dim - 1, d1 = g.dim == 3 ? 1 : 2, sw = g.stencil_width;
+  // 3D: tiles of rows along y (each with sw ghost rows either side) swept through all planes.
+  const PetscInt rows = g.dim == 3 ? sweep_tile_rows(g, b) : 1;
+  w->resize(g, b, rows);
   const PetscInt gfirst = b.gs[od], glast = b.gs[od] + b.gm[od] - 1;
-  PetscInt filled = gfirst - 1, ijk[3];
-  for (ijk[od] = b.xs[od]; ijk[od] < b.xs[od] + b.xm[od]; ++ijk[od]) {
-    const PetscInt need = ijk[od] + sw < glast ? ijk[od] + sw : glast;
-    PetscInt p = ijk[od] - sw > gfirst ? ijk[od] - sw : gfirst;
-    if (p <= filled) p = filled + 1;
-    for (; p <= need; ++p) sweep_fill_plane(g, b, m, u, w, p);
-    filled = need;
-    for (ijk[d1] = b.xs[d1]; ijk[d1] < b.xs[d1] + b.xm[d1]; ++ijk[d1])
-      for (ijk[0] = b.xs[0]; ijk[0] < b.xs[0] + b.xm[0]; ++ijk[0])
-        fn(ijk[0], ijk[1], ijk[2], b.gindex(ijk[0], ijk[1], ijk[2]));
+  const PetscInt tile = g.dim == 3 ? rows - 2 * sw : b.xm[d1];
+  for (PetscInt j0 = b.xs[d1]; j0 < b.xs[d1] + b.xm[d1]; j0 += tile) {
+    const PetscInt j1 = j0 + tile < b.xs[d1] + b.xm[d1] ? j0 + tile : b.xs[d1] + b.xm[d1];
+    if (g.dim == 3) {
+      const PetscInt r0 = j0 - sw > b.gs[1] ? j0 - sw : b.gs[1];
+      const PetscInt r1 = j1 + sw < b.gs[1] + b.gm[1] ? j1 + sw : b.gs[1] + b.gm[1];
+      w->tile_first = (r0 - b.gs[1]) * b.gm[0];
+      w->plane_size = (r1 - r0) * b.gm[0];
+    }
+    PetscInt filled = gfirst - 1, ijk[3];
+    for (ijk[od] = b.xs[od]; ijk[od] < b.xs[od] + b.xm[od]; ++ijk[od]) {
+      const PetscInt need = ijk[od] + sw < glast ? ijk[od] + sw : glast;
+      PetscInt p = ijk[od] - sw > gfirst ? ijk[od] - sw : gfirst;
+      if (p <= filled) p = filled + 1;
+      for (; p <= need; ++p) sweep_fill_plane(g, b, m, u, w, p);
+      filled = need;
+      w->cur_plane = static_cast<int>(ijk[od] - gfirst);
+      w->cur_first = (ijk[od] - gfirst) * w->plane_stride + w->tile_first;
+      for (ijk[d1] = j0; ijk[d1] < j1; ++ijk[d1])
+        for (ijk[0] = b.xs[0]; ijk[0] < b.xs[0] + b.xm[0]; ++ijk[0])
+          fn(ijk[0], ijk[1], ijk[2], b.gindex(ijk[0], ijk[1], ijk[2]));
+    }
   }
   PetscFunctionReturn(0);
 }
