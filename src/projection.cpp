@@ -5,20 +5,31 @@
 namespace pfs {
 
 double project_cell(double* slots, int K) {
-  double sum = 0, viol = 0;
+  double sum = 0, worst = 0;
   for (int s = 0; s < K; ++s) {
-    if (slots[s] < 0) {
-      viol = std::max(viol, -slots[s]);
-      slots[s] = 0;
-    }
     sum += slots[s];
+    worst = std::min(worst, slots[s]);
   }
-  // With the vapour clipped at 0, the slots alone must sum to at most 1.
-  if (sum > 1.0) {
-    viol = std::max(viol, sum - 1.0);
-    for (int s = 0; s < K; ++s) slots[s] /= sum;
+  const double vapour = 1.0 - sum;
+  worst = std::min(worst, vapour);
+  if (worst >= 0) return 0.0;  // on the simplex: untouched, bit for bit
+  // Euclidean projection onto the simplex of all K+1 phases, the derived vapour included:
+  // φ' = max(φ − θ, 0) with Σφ' = 1 (the KKT point of min |φ' − φ|²). Michelot's iteration
+  // θ ← (Σ_{φ>θ} φ − 1)/#{φ > θ}: θ only grows and the set only shrinks, so it ends within
+  // K+1 passes, when the set stops changing. θ ≥ 0 (Σφ = 1), so phases at 0 stay 0. The
+  // slots are shifted in place; the vapour follows as 1 − Σ slots.
+  double theta = 0;
+  for (int count = -1;;) {
+    double s1 = vapour > theta ? vapour : 0.0;
+    int na = vapour > theta ? 1 : 0;
+    for (int s = 0; s < K; ++s)
+      if (slots[s] > theta) s1 += slots[s], ++na;
+    if (na == count || na == 0) break;
+    count = na;
+    theta = std::max(theta, (s1 - 1.0) / na);
   }
-  return viol;
+  for (int s = 0; s < K; ++s) slots[s] = std::max(slots[s] - theta, 0.0);
+  return -worst;
 }
 
 PetscErrorCode project_simplex(const Grid& g, Vec U, double* max_violation) {

@@ -2,6 +2,7 @@
 // potential, λ keeps Σφ fixed, the c flux is conservative, the projection lands on the simplex.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -137,16 +138,82 @@ TEST(Forces, PlanarProfileIsInEquilibrium) {
   EXPECT_LT(worst, 0.02 * scale);
 }
 
-TEST(Projection, ClipsAndRenormalises) {
-  double a[3] = {-0.01, 0.6, 0.5};
-  const double viol = project_cell(a, 3);
-  EXPECT_NEAR(a[0], 0.0, 0);
-  EXPECT_NEAR(a[1] + a[2], 1.0, 1e-15);
-  EXPECT_NEAR(a[1] / a[2], 1.2, 1e-14);
-  EXPECT_NEAR(viol, 0.1, 1e-15);
-  double ok[2] = {0.3, 0.2};  // vapour 0.5: already on the simplex
+// The projection treats every phase alike, the derived vapour included: φ' = max(φ − θ, 0),
+// Σφ' = 1 (Euclidean projection onto the simplex). Hand cases, vapour = 1 − Σ slots.
+static double vapour_of(const double* s, int K) {
+  double sum = 0;
+  for (int a = 0; a < K; ++a) sum += s[a];
+  return 1.0 - sum;
+}
+
+TEST(Projection, OneNegativeSlotShiftsAllOthersEqually) {
+  double a[3] = {-0.01, 0.6, 0.3};  // vapour 0.11
+  EXPECT_NEAR(project_cell(a, 3), 0.01, 1e-16);
+  const double th = 0.01 / 3;  // (0.6 + 0.3 + 0.11 − 1)/3
+  EXPECT_EQ(a[0], 0.0);
+  EXPECT_NEAR(a[1], 0.6 - th, 1e-15);
+  EXPECT_NEAR(a[2], 0.3 - th, 1e-15);
+  EXPECT_NEAR(vapour_of(a, 3), 0.11 - th, 1e-15);  // the vapour pays its share, no more
+}
+
+TEST(Projection, TwoNegativeSlots) {
+  double a[4] = {-0.02, -0.01, 0.7, 0.2};  // vapour 0.13
+  EXPECT_NEAR(project_cell(a, 4), 0.02, 1e-16);
+  EXPECT_EQ(a[0], 0.0);
+  EXPECT_EQ(a[1], 0.0);
+  EXPECT_NEAR(a[2], 0.69, 1e-15);
+  EXPECT_NEAR(a[3], 0.19, 1e-15);
+  EXPECT_NEAR(vapour_of(a, 4), 0.12, 1e-15);
+}
+
+TEST(Projection, NegativeVapour) {
+  double a[2] = {0.7, 0.35};  // vapour −0.05: the grains give up 0.025 each
+  EXPECT_NEAR(project_cell(a, 2), 0.05, 1e-15);
+  EXPECT_NEAR(a[0], 0.675, 1e-15);
+  EXPECT_NEAR(a[1], 0.325, 1e-15);
+  EXPECT_NEAR(vapour_of(a, 2), 0.0, 1e-15);
+}
+
+TEST(Projection, SmallPhaseLeavesTheActiveSet) {
+  // θ = 0.1 from the three positive phases would make 0.05 negative: it drops to 0 and
+  // θ = (0.9 + 0.35 − 1)/2 = 0.125 (the KKT point; clip-and-renormalise would give another).
+  double a[3] = {-0.3, 0.05, 0.9};  // vapour 0.35
+  project_cell(a, 3);
+  EXPECT_EQ(a[0], 0.0);
+  EXPECT_EQ(a[1], 0.0);
+  EXPECT_NEAR(a[2], 0.775, 1e-15);
+  EXPECT_NEAR(vapour_of(a, 3), 0.225, 1e-15);
+}
+
+TEST(Projection, FeasibleCellUntouchedBitForBit) {
+  double ok[2] = {0.3, 0.2};  // vapour 0.5
   EXPECT_EQ(project_cell(ok, 2), 0.0);
   EXPECT_EQ(ok[0], 0.3);
+  EXPECT_EQ(ok[1], 0.2);
+  double gb[3] = {0.75, 0.25, 0.0};  // no vapour, an absent slot
+  EXPECT_EQ(project_cell(gb, 3), 0.0);
+  EXPECT_EQ(gb[0], 0.75);
+  EXPECT_EQ(gb[1], 0.25);
+  EXPECT_EQ(gb[2], 0.0);
+}
+
+TEST(Projection, RoundOffNegativesChangeNothingButThemselves) {
+  double a[3] = {0.75, 0.25, -1e-17};  // a round-off negative slot, vapour 0 after rounding
+  project_cell(a, 3);
+  EXPECT_EQ(a[0], 0.75);
+  EXPECT_EQ(a[1], 0.25);
+  EXPECT_EQ(a[2], 0.0);
+  // Two grains summing to 1 + 2.2e-16: the vapour is a round-off negative.
+  double b[3] = {0.25, std::nextafter(std::nextafter(0.75, 1.0), 1.0), 0.0};
+  const double b0[3] = {b[0], b[1], b[2]};
+  EXPECT_LT(vapour_of(b, 3), 0.0);
+  EXPECT_LT(project_cell(b, 3), 1e-15);
+  for (int s = 0; s < 3; ++s) {
+    EXPECT_GE(b[s], 0.0);
+    EXPECT_NEAR(b[s], b0[s], 2e-16);
+  }
+  EXPECT_EQ(b[2], 0.0);  // an absent phase stays absent
+  EXPECT_NEAR(vapour_of(b, 3), 0.0, 2e-16);
 }
 
 TEST(Scenes, ChainSlotsKeepSlotMatesTwoWidthsApart) {
