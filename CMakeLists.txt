@@ -30,6 +30,7 @@ add_library(pfsinter_lib
   src/rhs.cpp
   src/advection.cpp
   src/velocity.cpp
+  src/mdi_absorption.cpp
   src/slot_remap.cpp
   src/projection.cpp
   src/stable_step.cpp

@@ -24,14 +24,15 @@ PetscErrorCode gb_jump_dm(const Grid& g, DM* dm1) {
 
 namespace {
 
-// Partial sums of one pair on one rank; packed as 9 doubles for the exchange.
+// Partial sums of one pair on one rank; packed as 10 doubles for the exchange.
 struct PairSum {
   double V = 0.0;
+  double S = 0.0;            // Σ w s dV
   double J[3] = {0, 0, 0};   // Σ w s n̂ dV
   double nb[3] = {0, 0, 0};  // Σ w n̂ dV
 };
 using PairMap = std::map<std::pair<PetscInt, PetscInt>, PairSum>;
-constexpr int kPacked = 9;
+constexpr int kPacked = 10;
 
 // Ghosted view of the state: value of slot s at global cell (i, j, k).
 struct StateView {
@@ -68,6 +69,7 @@ void add_gb_cell(const StateView& v, PetscInt i, PetscInt j, PetscInt k, int s, 
   PairSum& p = (*sums)[{ga, gb}];
   const double dv = v.g.cell_volume();
   p.V += w * dv;
+  p.S += w * jump * dv;
   if (len == 0.0) return;  // no direction here: counts in V only
   for (int d = 0; d < 3; ++d) {
     const double n = -gr[d] / len;
@@ -111,7 +113,7 @@ PetscErrorCode reduce_pairs(MPI_Comm comm, const PairMap& local, PairMap* total)
   std::vector<double> mine;
   for (const auto& [key, p] : local) {
     const double rec[kPacked] = {double(key.first), double(key.second), p.V, p.J[0], p.J[1],
-                                 p.J[2], p.nb[0], p.nb[1], p.nb[2]};
+                                 p.J[2], p.nb[0], p.nb[1], p.nb[2], p.S};
     mine.insert(mine.end(), rec, rec + kPacked);
   }
   std::vector<double> all;
@@ -120,6 +122,7 @@ PetscErrorCode reduce_pairs(MPI_Comm comm, const PairMap& local, PairMap* total)
     PairSum& p = (*total)[{static_cast<PetscInt>(all[r]), static_cast<PetscInt>(all[r + 1])}];
     p.V += all[r + 2];
     for (int d = 0; d < 3; ++d) p.J[d] += all[r + 3 + d], p.nb[d] += all[r + 6 + d];
+    p.S += all[r + 9];
   }
   PetscFunctionReturn(0);
 }
@@ -152,6 +155,7 @@ PetscErrorCode gb_contacts(const Grid& g, Vec state, Vec jump, const GrainTable&
   for (const auto& [key, p] : total) {  // std::map: already sorted by (a, b)
     Contact c{key.first, key.second, p.V, p.V / l0, p.V / l0T};
     for (int d = 0; d < 3; ++d) c.du[d] = l0 * p.J[d] / p.V, c.nbar[d] = p.nb[d];
+    c.mean = p.S / p.V;
     all->push_back(c);
   }
   PetscFunctionReturn(0);

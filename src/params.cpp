@@ -96,6 +96,11 @@ std::vector<OptionSpec> pfsinter_option_table() {
        {"boundary", "global"}},
       {"absorb_only", T::Flag, "false", 0, 0, "",
        "MDi: a boundary whose jump would push its grains apart does not move them"},
+      {"absorption", T::Choice, "constraint", 0, 0, "",
+       "MDi absorption per step: each boundary's jump removes min(1, f_Omega (1 - exp(-dt/t_r))) "
+       "of its deficit, using its measured response (constraint), or the paper's formula "
+       "turned into a jump directly (relaxation; diverges once f_Omega G' > 2, e.g. 5x -omega)",
+       {"constraint", "relaxation"}},
       {"velocity_interval", T::Int, "1", 1, 1e9, "steps", "steps between velocity updates"},
       {"disp_limit", T::Real, "0.5", 1e-3, 1, "cells",
        "largest grain displacement per step (MDi) / CFL number (ADV-mu)"},
@@ -160,6 +165,8 @@ Params read_params(const Options& o) {
   v.displacement = parse_displacement_method(o.choice("displacement"));
   v.mu_hat_global = o.choice("mu_hat") == "global";
   v.absorb_only = o.flag("absorb_only");
+  v.absorption = o.choice("absorption") == "relaxation" ? AbsorptionForm::Relaxation
+                                                        : AbsorptionForm::Constraint;
   v.interval = static_cast<int>(o.integer("velocity_interval"));
   v.disp_limit = o.real("disp_limit");
   v.limiter = parse_limiter(o.choice("advection"));

@@ -203,6 +203,12 @@ PetscErrorCode pre_step(TS ts) {
     dt = proposed;
     s->last.limit = "adapt";
   }
+  // The step the velocities are computed for: the one before it is shortened to land on the
+  // end time. MDi's jump absorbs the deficit gathered over about one such step, so its rate is
+  // jump/Δt of that step, and a shortened step moves the grains by rate × its own length
+  // (computing the jump for the short step moved them a whole step's jump: max speed ×
+  // Δt/Δt_short).
+  const double dt_motion = dt;
   const double left = s->t_end - t;
   if (left <= dt * (1 + 1e-9)) {
     dt = left;
@@ -215,10 +221,11 @@ PetscErrorCode pre_step(TS ts) {
       // whole interval (v = u/(interval·Δt)), not of one step repeated interval times (which
       // moved the grains interval × too far and turned the chain's shrinkage into growth).
       const double t0 = MPI_Wtime();
-      PetscCall(s->motion->update(*s->grid, s->model, U, s->Uloc, dt * mp.interval,
+      PetscCall(s->motion->update(*s->grid, s->model, U, s->Uloc, dt_motion * mp.interval,
                                   &s->motion_report));
       s->time_motion += MPI_Wtime() - t0;
       if (s->motion_report.limit_factor < 1) ++s->limited_steps;
+      if (!s->motion_report.oscillating.empty()) s->stop_reason = s->motion_report.oscillating;
     }
     // ADV-μ and imposed velocities do not depend on Δt: the ordinary CFL limit applies.
     // (MDi's displacement per step is limited inside the update instead, MODEL.md §4.)
@@ -245,15 +252,12 @@ PetscErrorCode roll_back(Stepper* s, TS ts, Vec U) {
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode stop_with_last_good(Stepper* s, TS ts, Vec U, const std::string& why) {
+// Rolls the step back, writes the state of its start and stops the run with `what`.
+PetscErrorCode stop_at_step_start(Stepper* s, TS ts, Vec U, const std::string& what) {
   PetscFunctionBeginUser;
   PetscCall(roll_back(s, ts, U));
-  char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "step %lld (t = %.6g) rejected %lld times (%s); stopped, the last good state "
-                "(t = %.6g) is written",
-                static_cast<long long>(s->step_prev + 1), s->t_prev,
-                static_cast<long long>(s->rejections), why.c_str(), s->t_prev);
+  char buf[640];
+  std::snprintf(buf, sizeof buf, "%s", what.c_str());
   try {
     PetscCall(stepper_record(s, U, s->step_prev, s->t_prev, true));
   } catch (const std::exception& e) {
@@ -261,6 +265,18 @@ PetscErrorCode stop_with_last_good(Stepper* s, TS ts, Vec U, const std::string& 
   }
   s->failure = buf;
   PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode stop_with_last_good(Stepper* s, TS ts, Vec U, const std::string& why) {
+  PetscFunctionBeginUser;
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "step %lld (t = %.6g) rejected %lld times (%s); stopped, the last good state "
+                "(t = %.6g) is written",
+                static_cast<long long>(s->step_prev + 1), s->t_prev,
+                static_cast<long long>(s->rejections), why.c_str(), s->t_prev);
+  PetscCall(stop_at_step_start(s, ts, U, buf));
   PetscFunctionReturn(0);
 }
 
@@ -296,6 +312,15 @@ PetscErrorCode post_step(TS ts) {
                           static_cast<long long>(inner - s->petsc_rejections)));
     s->total_rejections += inner - s->petsc_rejections;
     s->petsc_rejections = inner;
+  }
+  if (!s->stop_reason.empty()) {
+    // The velocity update found that the step cannot be trusted, at any step size.
+    char buf[512];
+    std::snprintf(buf, sizeof buf, "step %lld (t = %.6g): %s; stopped, the state at t = %.6g is written",
+                  static_cast<long long>(s->step_prev + 1), s->t_prev, s->stop_reason.c_str(),
+                  s->t_prev);
+    PetscCall(stop_at_step_start(s, ts, U, buf));
+    PetscFunctionReturn(0);
   }
   std::string what;
   PetscCall(check_state(s, U, &what));

@@ -1,9 +1,12 @@
 #include "pfsinter/velocity.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "pfsinter/gb_integrals.hpp"
+#include "pfsinter/mdi_absorption.hpp"
 #include "pfsinter/model.hpp"
 #include "pfsinter/slot_remap.hpp"
 
@@ -68,6 +71,10 @@ std::string GrainMotion::save_state() const {
     for (int d = 0; d < 3; ++d) o << " " << total_u_[i][d];
     o << "\n";
   }
+  // The oscillation check's memory, so that a restart stops exactly where the run would.
+  o << "boundary_jumps " << last_jumps_.size() << "\n";
+  for (const auto& [key, jmp] : last_jumps_)
+    o << key.first << " " << key.second << " " << jmp.j << " " << jmp.growing_flips << "\n";
   return o.str();
 }
 
@@ -91,6 +98,18 @@ PetscErrorCode GrainMotion::load_state(std::istream& in, const std::string& file
     if (!in) throw InputError("checkpoint " + file + ": grain record " + std::to_string(i) + " is truncated");
     gr.v = field_.velocity[i];
   }
+  size_t nj = 0;
+  if (!(in >> key >> nj) || key != "boundary_jumps")
+    throw InputError("checkpoint " + file + ": no 'boundary_jumps' block");
+  last_jumps_.clear();
+  for (size_t q = 0; q < nj; ++q) {
+    PetscInt a, b;
+    Jump jmp;
+    if (!(in >> a >> b >> jmp.j >> jmp.growing_flips))
+      throw InputError("checkpoint " + file + ": boundary jump " + std::to_string(q) + " is malformed");
+    last_jumps_[{a, b}] = jmp;
+  }
+  has_pending_ = false;
   PetscCall(advection_owner_map(g, table_, &field_));
   PetscFunctionReturn(0);
 }
@@ -104,6 +123,8 @@ double GrainMotion::cfl_step(const Grid& g) const {
 void GrainMotion::advance(double dt) {
   for (size_t i = 0; i < total_u_.size(); ++i)
     for (int d = 0; d < 3; ++d) total_u_[i][d] += field_.velocity[i][d] * dt;
+  // The jumps of an accepted update are the ones the next update compares with.
+  if (has_pending_) last_jumps_ = pending_jumps_, has_pending_ = false;
 }
 
 void GrainMotion::count_contacts(const std::vector<Contact>& all) {
@@ -260,50 +281,156 @@ PetscErrorCode GrainMotion::advmu_velocities(const Grid& g, const ModelParams& m
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, Vec U, Vec Uloc,
-                                           double dt, MotionReport* rep) {
+namespace {
+
+double dot3(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+// The boundary's unit mean normal n̄/|n̄| (from a into b); zero where it has no direction.
+Vec3 unit_normal(const Contact& c) {
+  const double len = std::sqrt(dot3(c.nbar, c.nbar));
+  if (len == 0) return {0, 0, 0};
+  return {c.nbar[0] / len, c.nbar[1] / len, c.nbar[2] / len};
+}
+
+// Normal component of the relative displacement u_a − u_b realised across boundary c.
+double normal_jump(const Contact& c, const std::vector<Vec3>& u) {
+  const Vec3 n = unit_normal(c);
+  const Vec3& a = u[static_cast<size_t>(c.a)];
+  const Vec3& b = u[static_cast<size_t>(c.b)];
+  return (a[0] - b[0]) * n[0] + (a[1] - b[1]) * n[1] + (a[2] - b[2]) * n[2];
+}
+
+}  // namespace
+
+PetscErrorCode GrainMotion::fill_density(const Grid& g, double scale) {
   PetscFunctionBeginUser;
-  std::vector<double> mu_g, w_g;
-  double mu_hat;
-  PetscCall(surface_mu(g, m, Uloc, &mu_g, &w_g, &mu_hat));
-  // Relaxation n → n_eq over the step, integrated exactly: the factor 1 − exp(−Δt/t_r).
-  const double relax = -std::expm1(-dt / p_.t_r);
-  const double f_omega = vacancy_volume_factor(p_.omega);
-  // The per-cell part of ΩΔn = f_Ω χ (μ̂ + p_ext − μ) relax: −f_Ω χ μ relax; the μ̂ part is a
-  // constant per boundary and is added through the boundary's mean normal below.
   if (!jump_dm_) {
     PetscCall(gb_jump_dm(g, &jump_dm_));
     PetscCall(DMCreateGlobalVector(jump_dm_, &jump_));
   }
-  {
-    Box b;
-    PetscCall(grid_box(g, &b));
-    PetscScalar* s;
-    PetscCall(VecGetArray(jump_, &s));
-    for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
-      for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
-        for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i)
-          s[b.oindex(i, j, k)] = -f_omega * m.chi * cache_.mu[b.gindex(i, j, k)] * relax;
-    PetscCall(VecRestoreArray(jump_, &s));
+  Box b;
+  PetscCall(grid_box(g, &b));
+  PetscScalar* s;
+  PetscCall(VecGetArray(jump_, &s));
+  for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
+    for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
+      for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i)
+        s[b.oindex(i, j, k)] = scale * cache_.mu[b.gindex(i, j, k)];
+  PetscCall(VecRestoreArray(jump_, &s));
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode GrainMotion::solve_contacts(const Grid& g, const std::vector<Contact>& all,
+                                           std::vector<Vec3>* u, MotionReport* rep) {
+  PetscFunctionBeginUser;
+  const ContactSet rows = distribute(comm_, g.dim, all, own_);
+  Displacements disp;
+  PetscCall(solver_.solve(table_, rows, p_.displacement, &disp));
+  rep->rrmse = disp.rrmse;
+  for (int d = 0; d < 3; ++d) rep->lsqr_iterations += disp.lsqr_iterations[d];
+  *u = disp.used();
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode GrainMotion::calibrate_jumps(const Grid& g, const GbParams& gp, Vec U,
+                                            double a, const std::vector<double>& deficit,
+                                            std::vector<Contact>* all, MotionReport* rep) {
+  PetscFunctionBeginUser;
+  const double l0 = gb_l0(gp.eps);
+  // Trial: a jump of l0 along every boundary's normal, in the direction its deficit asks for
+  // (so that the upwind directions are those of the step).
+  for (size_t q = 0; q < all->size(); ++q) {
+    Contact& c = (*all)[q];
+    const Vec3 n = unit_normal(c);
+    const double sgn = deficit[q] >= 0 ? 1.0 : -1.0;
+    for (int d = 0; d < 3; ++d) c.du[d] = sgn * l0 * n[d];
   }
+  std::vector<Vec3> ut;
+  MotionReport trial;
+  PetscCall(solve_contacts(g, *all, &ut, &trial));
+  rep->lsqr_iterations += trial.lsqr_iterations;
+  // The advection these displacements cause in unit time, and its effect on each GB's mean
+  // χμ: the deficit removed per unit normal jump, R_b.
+  field_.velocity = ut;
+  PetscCall(advection_mu_rate(g, cache_, field_, jump_));
+  std::vector<Contact> resp;
+  PetscCall(gb_contacts(g, U, jump_, table_, gp, &resp));
+  PetscCheck(resp.size() == all->size(), comm_, PETSC_ERR_PLIB, "GB response: contact sets differ");
+  std::vector<double> R(all->size(), 0.0);
+  std::vector<char> ok(all->size(), 0);
+  double rsum = 0;
+  int nok = 0;
+  for (size_t q = 0; q < all->size(); ++q) {
+    const double j = normal_jump((*all)[q], ut);
+    const double sgn = deficit[q] >= 0 ? 1.0 : -1.0;
+    // A boundary the contact solve could not open or close as asked has no measured response.
+    if (j * sgn >= 0.1 * l0 && resp[q].mean / j > 0) {
+      R[q] = resp[q].mean / j;
+      ok[q] = 1;
+      rsum += R[q];
+      ++nok;
+    }
+  }
+  const double R_fallback = nok > 0 ? rsum / nok : 1.0 / l0;  // the sharp GB: ΔD = δ/l0
+  rep->gb_response_min = 1e300;
+  rep->gb_response_max = 0;
+  for (size_t q = 0; q < all->size(); ++q) {
+    if (!ok[q]) {
+      R[q] = R_fallback;
+      ++rep->unmeasured;
+    }
+    rep->gb_response_min = std::min(rep->gb_response_min, R[q] * l0);
+    rep->gb_response_max = std::max(rep->gb_response_max, R[q] * l0);
+    Contact& c = (*all)[q];
+    const Vec3 n = unit_normal(c);
+    const double J = a * deficit[q] / R[q];
+    for (int d = 0; d < 3; ++d) c.du[d] = J * n[d];
+  }
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, Vec U, Vec Uloc,
+                                           double dt, MotionReport* rep) {
+  PetscFunctionBeginUser;
+  const bool constraint = p_.absorption == AbsorptionForm::Constraint;
+  cache_.want_h = constraint;  // the response needs the advected solid h_s
+  std::vector<double> mu_g, w_g;
+  double mu_hat;
+  PetscCall(surface_mu(g, m, Uloc, &mu_g, &w_g, &mu_hat));
+  const double f_omega = vacancy_volume_factor(p_.omega);
+  // Relaxation n → n_eq over the step, integrated exactly: the factor 1 − exp(−Δt/t_r).
+  const double relax = -std::expm1(-dt / p_.t_r);
+  // Relaxation form: the per-cell part of ΩΔn = f_Ω χ (μ̂ + p_ext − μ) relax is −f_Ω χ μ relax,
+  // the μ̂ part a constant per boundary added through its mean normal below. Constraint form:
+  // the density is μ, whose GB mean gives the deficit.
+  PetscCall(fill_density(g, constraint ? 1.0 : -f_omega * m.chi * relax));
   std::vector<Contact> all;
   GbParams gp;
   gp.eps = m.eps;
   gp.g_T = p_.g_T;
   PetscCall(gb_contacts(g, U, jump_, table_, gp, &all));
   const double l0 = m.l0();
-  for (auto& c : all) {
+  std::vector<double> deficit(all.size(), 0.0);  // D_b = χ(μ̂_b + p_ext − μ̄_b)
+  for (size_t q = 0; q < all.size(); ++q) {
+    Contact& c = all[q];
     const double wsum = w_g[c.a] + w_g[c.b];
     const double mh = (!p_.mu_hat_global && wsum > 0) ? (mu_g[c.a] + mu_g[c.b]) / wsum : mu_hat;
-    const double k = f_omega * m.chi * (mh + p_.p_ext) * relax * l0 / c.V;
-    for (int d = 0; d < 3; ++d) c.du[d] += k * c.nbar[d];
-    if (p_.absorb_only && c.du[0] * c.nbar[0] + c.du[1] * c.nbar[1] + c.du[2] * c.nbar[2] < 0)
-      c.du = {0, 0, 0};
+    if (constraint) {
+      deficit[q] = m.chi * (mh + p_.p_ext - c.mean);
+    } else {
+      const double k = f_omega * m.chi * (mh + p_.p_ext) * relax * l0 / c.V;
+      for (int d = 0; d < 3; ++d) c.du[d] += k * c.nbar[d];
+      deficit[q] = dot3(c.du, c.nbar);
+    }
+    // Absorb only: a boundary that would emit (push its grains apart) does not move.
+    if (p_.absorb_only && deficit[q] < 0) deficit[q] = 0, c.du = {0, 0, 0};
   }
   count_contacts(all);
   rep->contacts = static_cast<PetscInt>(all.size());
   const size_t N = table_.grains.size();
   for (auto& v : field_.velocity) v = {0, 0, 0};
+  pending_jumps_.clear();
+  has_pending_ = true;
   if (all.empty()) PetscFunctionReturn(0);  // nothing touches: nothing moves
   int size;
   PetscCallMPI(MPI_Comm_size(comm_, &size));
@@ -318,24 +445,45 @@ PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, 
   } else {
     for (size_t q = 0; q < N; ++q) table_.grains[q].component = components_[q];
   }
-  const ContactSet rows = distribute(comm_, g.dim, all, own_);
   if (rebuild) {
-    PetscCall(solver_.build(table_, rows, own_));
+    PetscCall(solver_.build(table_, distribute(comm_, g.dim, all, own_), own_));
     last_pairs_ = pairs;
     components_.resize(N);
     for (size_t q = 0; q < N; ++q) components_[q] = table_.grains[q].component;
   }
-  Displacements disp;
-  PetscCall(solver_.solve(table_, rows, p_.displacement, &disp));
-  rep->rrmse = disp.rrmse;
-  for (int d = 0; d < 3; ++d) rep->lsqr_iterations += disp.lsqr_iterations[d];
-  std::vector<Vec3> u = disp.used();
+  if (constraint)
+    PetscCall(calibrate_jumps(g, gp, U, absorbed_fraction(dt, p_.t_r, f_omega), deficit, &all, rep));
+  std::vector<Vec3> u;
+  PetscCall(solve_contacts(g, all, &u, rep));
   double umax = 0;
-  for (const auto& x : u) umax = std::max(umax, std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]));
+  for (const auto& x : u) umax = std::max(umax, std::sqrt(dot3(x, x)));
   // The displacement per step does not shrink with Δt: limit it, uniformly (keeps momentum).
   if (umax > p_.disp_limit * g.dx) rep->limit_factor = p_.disp_limit * g.dx / umax;
   for (size_t q = 0; q < N; ++q)
     for (int d = 0; d < 3; ++d) field_.velocity[q][d] = u[q][d] * rep->limit_factor / dt;
+  // The absorption overshoots when a boundary's jump flips sign against the last update's
+  // while the limiter holds the step (the answer is then set by -disp_limit), or flips with a
+  // growing size on three updates in a row (it diverges before the limiter is reached).
+  const double small = 0.01 * p_.disp_limit * g.dx;  // flips of negligible jumps do not count
+  for (const auto& c : all) {
+    Jump now{normal_jump(c, u) * rep->limit_factor, 0};
+    const auto it = last_jumps_.find({c.a, c.b});
+    const bool flip = it != last_jumps_.end() && it->second.j * now.j < 0 &&
+                      std::fabs(now.j) > small && std::fabs(it->second.j) > small;
+    if (flip && std::fabs(now.j) > std::fabs(it->second.j)) now.growing_flips = it->second.growing_flips + 1;
+    pending_jumps_[{c.a, c.b}] = now;
+    if ((flip && rep->limit_factor < 1) || now.growing_flips >= 3) {
+      if (!rep->oscillating.empty()) continue;
+      char buf[320];
+      std::snprintf(buf, sizeof buf,
+                    "MDi absorption oscillates: the jump across boundary %lld-%lld flipped sign "
+                    "(%+.3g -> %+.3g)%s",
+                    static_cast<long long>(c.a), static_cast<long long>(c.b), it->second.j, now.j,
+                    rep->limit_factor < 1 ? " while the displacement limit -disp_limit was active"
+                                          : ", growing, on three updates in a row");
+      rep->oscillating = buf;
+    }
+  }
   PetscFunctionReturn(0);
 }
 

@@ -19,6 +19,7 @@ struct Contact {
   double area = 0.0;      // V / l0,T: the diagnostic estimate of the true GB area
   Vec3 du = {0, 0, 0};    // displacement jump u_a − u_b across the boundary
   Vec3 nbar = {0, 0, 0};  // Σ_GB 4φ_aφ_b n̂ dV (mean normal direction, for "absorb only")
+  double mean = 0.0;      // the GB-weighted mean of the density gb_contacts was given
 };
 
 // Sorts by (a, b) and checks a < b, no duplicates: the row order every rank agrees on.

@@ -31,6 +31,13 @@ inline double solid_diffusion(const CellCache& cc, PetscInt c, const FaceNeighbo
   return dc * inv_dx2;
 }
 
+// Advection of the slots at one cell (the divergences A_s, φ̇_s = −A_s), outside λ
+// (MODEL.md §3): where the vapour is active it takes −ΣA_s (it is derived); where it is not,
+// the grains' mean is removed so that Σφ stays 1. a_s[K] is zero for the inactive slots.
+void advect_cell(const Grid& g, const Box& b, const Stencil& st, const AdvectionField& adv,
+                 const CellCache& cc, PetscInt c, const int* active, int na, PetscInt i,
+                 PetscInt j, PetscInt k, double* a_s);
+
 // dU/dt from the ghosted local state Uloc into the global vector F. `adv` carries the
 // grains' velocities (nullptr or inactive: no advection, the DO model). With
 // `diffusion = false` the μ diffusion of c is left out (it is the implicit part of IMEX).

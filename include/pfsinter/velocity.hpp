@@ -6,6 +6,7 @@
 //   imposed a constant velocity for every grain (-test_velocity; tests of the advection)
 #pragma once
 #include <istream>
+#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -14,6 +15,7 @@
 #include "pfsinter/advection.hpp"
 #include "pfsinter/contact_solver.hpp"
 #include "pfsinter/contacts.hpp"
+#include "pfsinter/gb_integrals.hpp"
 #include "pfsinter/params.hpp"
 #include "pfsinter/velocity_params.hpp"
 #include "pfsinter/scene.hpp"
@@ -33,6 +35,12 @@ struct MotionReport {
   std::array<double, 3> rrmse = {0, 0, 0};  // -displacement both: LSQR vs linear fit
   PetscInt lsqr_iterations = 0;
   PetscInt remapped = 0;      // grains moved to another slot
+  // MDi, constraint form: the range of the boundaries' measured response G' = R_b l0 (the
+  // fraction of a jump's deficit-equivalent the advection fills) and how many boundaries had
+  // none (the contact solve could not realise their trial jump; they take the mean).
+  double gb_response_min = 0, gb_response_max = 0;
+  PetscInt unmeasured = 0;
+  std::string oscillating;    // MDi: non-empty when the absorption overshoots under the limiter
 };
 
 class GrainMotion {
@@ -70,6 +78,16 @@ class GrainMotion {
   PetscErrorCode advmu_velocities(const Grid& g, const ModelParams& m, Vec Uloc, MotionReport* rep);
   PetscErrorCode mdi_velocities(const Grid& g, const ModelParams& m, Vec U, Vec Uloc, double dt,
                                 MotionReport* rep);
+  // jump_ = scale · μ at every owned cell (from cache_).
+  PetscErrorCode fill_density(const Grid& g, double scale);
+  // C u = Δu for the jumps in `all` (method -displacement), replicated u per grain.
+  PetscErrorCode solve_contacts(const Grid& g, const std::vector<Contact>& all,
+                                std::vector<Vec3>* u, MotionReport* rep);
+  // Constraint form: every boundary's jump a·D_b/R_b along its normal, R_b measured from the
+  // advection of a trial displacement (mdi_absorption.hpp).
+  PetscErrorCode calibrate_jumps(const Grid& g, const GbParams& gp, Vec U, double a,
+                                 const std::vector<double>& deficit, std::vector<Contact>* all,
+                                 MotionReport* rep);
   void count_contacts(const std::vector<Contact>& all);
 
   MPI_Comm comm_;
@@ -83,6 +101,14 @@ class GrainMotion {
   DM jump_dm_ = nullptr;  // dof-1 layout of the per-cell jump density ΩΔn
   Vec jump_ = nullptr;
   bool warned_no_slot_ = false;
+  // Normal jumps per boundary of the last accepted update and of the pending one (the
+  // oscillation check compares them).
+  struct Jump {
+    double j = 0;           // (u_a − u_b)·n̂
+    int growing_flips = 0;  // updates in a row on which it flipped sign and grew
+  };
+  std::map<std::pair<PetscInt, PetscInt>, Jump> last_jumps_, pending_jumps_;
+  bool has_pending_ = false;
   // The last contact graph, its partition and components: C is rebuilt only when it changes.
   std::vector<std::pair<PetscInt, PetscInt>> last_pairs_;
   Ownership own_;

@@ -13,6 +13,12 @@ Limiter parse_limiter(const std::string& s);  // upwind|minmod|vanleer|mc
 
 enum class MotionModel { DO, AdvMu, MDi, Imposed };
 
+// MDi's absorption per step (mdi_absorption.hpp): the constraint form removes the fraction
+// min(1, f_Ω(1 − e^{−Δt/t_r})) of each boundary's deficit using its measured response; the
+// relaxation form turns f_Ω(1 − e^{−Δt/t_r}) of the deficit into a jump of l0 per unit
+// deficit (the paper's formula as printed), whatever the advection then fills.
+enum class AbsorptionForm { Constraint, Relaxation };
+
 struct MotionParams {
   MotionModel model = MotionModel::DO;
   double kappa = 3200;      // ADV-μ stiffness
@@ -22,6 +28,7 @@ struct MotionParams {
   DisplacementMethod displacement = DisplacementMethod::Lsqr;
   bool mu_hat_global = false;  // MDi: one surface μ̂ for all boundaries (default: per boundary)
   bool absorb_only = false;    // MDi: a boundary that would emit (push apart) does not move
+  AbsorptionForm absorption = AbsorptionForm::Constraint;
   int interval = 1;            // steps between velocity updates
   double disp_limit = 0.5;     // |u_g| ≤ C Δx per step (MDi), CFL number (ADV-μ, imposed)
   double g_T = 0.14;           // GB region φ_aφ_b ≥ g_T

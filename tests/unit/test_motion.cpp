@@ -2,10 +2,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "pfsinter/advection.hpp"
 #include "pfsinter/model.hpp"
 #include "pfsinter/scene.hpp"
+#include "pfsinter/gb_integrals.hpp"
+#include "pfsinter/mdi_absorption.hpp"
+#include "pfsinter/rhs.hpp"
 #include "pfsinter/velocity.hpp"
 
 using namespace pfs;
@@ -111,4 +116,103 @@ TEST(VelocitySign, MomentumIsConserved) {
 
 TEST(Vacancies, VolumeFactorIsOmegaAvogadroOverMolarVolume) {
   EXPECT_NEAR(vacancy_volume_factor(1.22e-5), 1.22e-29 * 6.02214076e23 / 7.1e-6, 1e-12);
+}
+
+namespace {
+
+// The GB's deficit χ(μ̂ − μ̄) of a two-grain state, μ̂ the surface mean (weights 4φ_Vφ_s), μ̄
+// the GB mean of gb_contacts (weights 4φ_0φ_1 over φ_0φ_1 ≥ g_T).
+double pair_deficit(PairState& st, Vec U, const GrainTable& t) {
+  const Grid& g = st.g;
+  DMGlobalToLocal(g.da, U, INSERT_VALUES, st.Ul);
+  Box b;
+  grid_box(g, &b);
+  CellCache cc;
+  const PetscScalar* u;
+  VecGetArrayRead(st.Ul, &u);
+  fill_cell_cache(g, b, st.m, u, &cc);
+  VecRestoreArrayRead(st.Ul, &u);
+  DM dm1;
+  Vec mu;
+  gb_jump_dm(g, &dm1);
+  DMCreateGlobalVector(dm1, &mu);
+  PetscScalar* s;
+  VecGetArray(mu, &s);
+  double sw[2] = {0, 0};
+  for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
+    for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
+      const PetscInt c = b.gindex(i, j, 0);
+      const double* p = cc.phases(c);
+      s[b.oindex(i, j, 0)] = cc.mu[c];
+      const double w = 4 * p[0] * (p[1] + p[2]);
+      sw[0] += w * cc.mu[c];
+      sw[1] += w;
+    }
+  VecRestoreArray(mu, &s);
+  MPI_Allreduce(MPI_IN_PLACE, sw, 2, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+  std::vector<Contact> all;
+  gb_contacts(g, U, mu, t, GbParams{st.m.eps, 0.14}, &all);
+  VecDestroy(&mu);
+  DMDestroy(&dm1);
+  EXPECT_EQ(all.size(), 1u);
+  return st.m.chi * (sw[0] / sw[1] - all.at(0).mean);
+}
+
+}  // namespace
+
+// Constraint form with t_r ≪ Δt: the step's jump, advected, removes the whole deficit (to the
+// linearisation of h_S); the relaxation form leaves (1 − f_Ω G′) of it, G′ < 1 the measured
+// response.
+TEST(Absorption, ConstraintStepRemovesTheDeficit) {
+  PairState st(-0.05);  // a jump of 0.03 cells: the advection is close to linear in it
+  const double dt = 1e-5;
+  double g_prime = 0;
+  for (AbsorptionForm form : {AbsorptionForm::Constraint, AbsorptionForm::Relaxation}) {
+    MotionParams mp;
+    mp.model = MotionModel::MDi;
+    mp.absorption = form;
+    mp.disp_limit = 1;
+    GrainMotion motion(PETSC_COMM_WORLD, mp);
+    motion.init(st.g, st.scene, st.U);
+    MotionReport rep;
+    motion.update(st.g, st.m, st.U, st.Ul, dt, &rep);
+    ASSERT_EQ(rep.limit_factor, 1.0);
+    const double before = pair_deficit(st, st.U, motion.table());
+    // One Euler step of the advection alone: the RHS with the velocities minus without.
+    Vec F0, F1, U1;
+    VecDuplicate(st.U, &F0);
+    VecDuplicate(st.U, &F1);
+    VecDuplicate(st.U, &U1);
+    RhsWork w;
+    DMGlobalToLocal(st.g.da, st.U, INSERT_VALUES, st.Ul);
+    rhs_evaluate(st.g, st.m, st.Ul, F1, &w, &motion.field());
+    rhs_evaluate(st.g, st.m, st.Ul, F0, &w, nullptr);
+    VecAXPY(F1, -1.0, F0);
+    VecWAXPY(U1, dt, F1, st.U);
+    const double after = pair_deficit(st, U1, motion.table());
+    VecDestroy(&F0);
+    VecDestroy(&F1);
+    VecDestroy(&U1);
+    EXPECT_GT(before, 0.0);
+    if (form == AbsorptionForm::Constraint) {
+      // Measured: 0.0041 -> -7e-5 (μ̂ and the weights move a little with the surfaces).
+      EXPECT_LT(std::fabs(after), 0.05 * before) << "deficit " << before << " -> " << after;
+      g_prime = rep.gb_response_min;
+      EXPECT_EQ(rep.gb_response_min, rep.gb_response_max);  // one boundary
+      EXPECT_GT(g_prime, 0.1);
+      EXPECT_LT(g_prime, 1.0);
+      EXPECT_EQ(rep.unmeasured, 0);
+    } else {
+      // The paper's jump l0 f_Ω D is filled to G′ (measured 0.30 here): 72 % of D is left.
+      const double left = 1 - vacancy_volume_factor(mp.omega) * g_prime;
+      EXPECT_NEAR(after / before, left, 0.05) << "deficit " << before << " -> " << after;
+    }
+  }
+}
+
+TEST(Absorption, FractionSaturatesAtOneWhateverOmega) {
+  EXPECT_EQ(absorbed_fraction(1e-5, 1e-8, 1.035), 1.0);
+  EXPECT_EQ(absorbed_fraction(1e-5, 1e-8, 5.17), 1.0);
+  EXPECT_NEAR(absorbed_fraction(1e-5, 1e-2, 1.035), 1.035 * 1e-3, 1e-6);  // rate regime
+  EXPECT_NEAR(absorbed_fraction(1e-5, 1e-5, 0.5), 0.5 * (1 - std::exp(-1.0)), 1e-15);
 }
