@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "pfsinter/allgather.hpp"
+#include "pfsinter/stencil.hpp"
 
 namespace pfs {
 
@@ -78,10 +79,12 @@ void add_gb_cell(const StateView& v, PetscInt i, PetscInt j, PetscInt k, int s, 
   }
 }
 
-// Sweeps the owned cells: every slot pair with φ_sφ_t ≥ g_T is a GB cell of their grains.
+// Sweeps the owned cells: every slot pair with φ_sφ_t ≥ g_T is a GB cell of their grains
+// (where the vapour fraction is at most prm.vapour_max).
 PetscErrorCode local_gb_sums(const Grid& g, const StateView& v, const PetscScalar* jump,
-                             const GrainTable& t, double g_T, PairMap* sums) {
+                             const GrainTable& t, const GbParams& prm, PairMap* sums) {
   PetscFunctionBeginUser;
+  const double g_T = prm.g_T;
   const auto by = grains_by_slot(t, g.K);
   const Box& b = v.b;
   std::vector<int> act;
@@ -93,6 +96,8 @@ PetscErrorCode local_gb_sums(const Grid& g, const StateView& v, const PetscScala
         for (int s = 0; s < g.K; ++s)
           if (v.at(i, j, k, s) >= g_T) act.push_back(s);  // φ_sφ_t ≥ g_T needs φ_s ≥ g_T
         if (act.size() < 2) continue;
+        if (vapour_fraction(&v.a[b.gindex(i, j, k) * g.dof() + g.slot(0)], g.K) > prm.vapour_max)
+          continue;
         const Vec3 p = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
         for (int s : act) grain[s] = nearest_grain(t, by[static_cast<size_t>(s)], p);
         const double sj = jump ? jump[b.oindex(i, j, k)] : 0.0;
@@ -143,7 +148,7 @@ PetscErrorCode gb_contacts(const Grid& g, Vec state, Vec jump, const GrainTable&
   PetscCall(VecGetArrayRead(loc, &a));
   if (jump) PetscCall(VecGetArrayRead(jump, &s));
   PairMap local, total;
-  PetscCall(local_gb_sums(g, StateView{g, b, a}, s, t, prm.g_T, &local));
+  PetscCall(local_gb_sums(g, StateView{g, b, a}, s, t, prm, &local));
   if (jump) PetscCall(VecRestoreArrayRead(jump, &s));
   PetscCall(VecRestoreArrayRead(loc, &a));
   PetscCall(DMRestoreLocalVector(g.da, &loc));

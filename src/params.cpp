@@ -101,6 +101,12 @@ std::vector<OptionSpec> pfsinter_option_table() {
        "of its deficit, using its measured response (constraint), or the paper's formula "
        "turned into a jump directly (relaxation; diverges once f_Omega G' > 2, e.g. 5x -omega)",
        {"constraint", "relaxation"}},
+      {"gb_vapour_max", T::Real, "1", 0, 1, "",
+       "MDi and ADV-mu: a cell of the GB region (phi_a phi_b >= g_T) counts only where the "
+       "vapour fraction is at most this (1: every cell, the paper; 0: the GB core)"},
+      {"mu_hat_region", T::Choice, "all", 0, 0, "",
+       "surface mean mu_hat: weight 4 phi_V phi_a over all cells, or over the surface region "
+       "phi_V phi_a >= g_T only (gT)", {"all", "gT"}},
       {"velocity_interval", T::Int, "1", 1, 1e9, "steps", "steps between velocity updates"},
       {"disp_limit", T::Real, "0.5", 1e-3, 1, "cells",
        "largest grain displacement per step (MDi) / CFL number (ADV-mu)"},
@@ -167,6 +173,8 @@ Params read_params(const Options& o) {
   v.absorb_only = o.flag("absorb_only");
   v.absorption = o.choice("absorption") == "relaxation" ? AbsorptionForm::Relaxation
                                                         : AbsorptionForm::Constraint;
+  v.gb_vapour_max = o.real("gb_vapour_max");
+  v.mu_hat_truncated = o.choice("mu_hat_region") == "gT";
   v.interval = static_cast<int>(o.integer("velocity_interval"));
   v.disp_limit = o.real("disp_limit");
   v.limiter = parse_limiter(o.choice("advection"));

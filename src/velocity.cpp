@@ -12,6 +12,11 @@
 
 namespace pfs {
 
+double surface_weight(double phi_v, double phi_s, bool truncated, double g_T) {
+  const double pp = phi_v * phi_s;
+  return (truncated && pp < g_T) ? 0.0 : 4.0 * pp;
+}
+
 double vacancy_volume_factor(double omega) {
   const double l0_cubed = 1e-24, avogadro = 6.02214076e23, molar_volume = 7.1e-6;
   return omega * l0_cubed * avogadro / molar_volume;
@@ -200,9 +205,10 @@ PetscErrorCode GrainMotion::surface_mu(const Grid& g, const ModelParams& m, Vec 
         if (p[model::kVapour] <= 0) continue;
         for (int s = 0; s < g.K; ++s) {
           if (p[1 + s] <= 0) continue;
+          const double w = surface_weight(p[model::kVapour], p[1 + s], p_.mu_hat_truncated, p_.g_T);
+          if (w == 0) continue;
           const PetscInt gr = field_.owner_of(c, s);
           if (gr < 0) continue;
-          const double w = 4.0 * p[model::kVapour] * p[1 + s];
           sums[2 * gr] += w * mu;
           sums[2 * gr + 1] += w;
           sums[2 * N] += w * mu;
@@ -255,6 +261,7 @@ PetscErrorCode GrainMotion::advmu_velocities(const Grid& g, const ModelParams& m
         const PetscInt c = b.gindex(i, j, k), ijk[3] = {i, j, k};
         const double* p = cache_.phases(c);
         // c_S(μ) − c_eq = χ(μ − μ̂ − p_ext): the solid's excess, not the mixture's.
+        if (p[model::kVapour] > p_.gb_vapour_max) continue;  // not counted as GB
         const double excess = m.chi * (cache_.mu[c] - mu_hat - p_.p_ext);
         // Pairs of the grains present at the cell only (the mask; ascending as before).
         const int np = nonzero_phases(cache_, c, present.data());
@@ -408,6 +415,7 @@ PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, 
   GbParams gp;
   gp.eps = m.eps;
   gp.g_T = p_.g_T;
+  gp.vapour_max = p_.gb_vapour_max;
   PetscCall(gb_contacts(g, U, jump_, table_, gp, &all));
   const double l0 = m.l0();
   std::vector<double> deficit(all.size(), 0.0);  // D_b = χ(μ̂_b + p_ext − μ̄_b)

@@ -13,6 +13,7 @@ namespace pfs {
 struct GbParams {
   double eps = 0.4;   // interface width parameter ε
   double g_T = 0.14;  // GB region: φ_aφ_b ≥ g_T
+  double vapour_max = 1;  // only cells with φ_V ≤ vapour_max count (1: all, the paper)
 };
 
 // l0 = π²ε/8: V / l0 is the area of a planar GB integrated over its whole profile.

@@ -23,6 +23,10 @@
 
 namespace pfs {
 
+// Weight of a cell in the surface mean μ̂ for grain slot s: 4φ_Vφ_s over every cell (default;
+// smooth in time), or only on the surface region φ_Vφ_s ≥ g_T (`truncated`, -mu_hat_region gT).
+double surface_weight(double phi_v, double phi_s, bool truncated, double g_T);
+
 // Ω N_A / V_m with Ω in units of l0³ = 1e-24 m³ and V_m = 7.1e-6 m³/mol (paper, Table 1).
 double vacancy_volume_factor(double omega);
 

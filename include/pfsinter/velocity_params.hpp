@@ -29,6 +29,8 @@ struct MotionParams {
   bool mu_hat_global = false;  // MDi: one surface μ̂ for all boundaries (default: per boundary)
   bool absorb_only = false;    // MDi: a boundary that would emit (push apart) does not move
   AbsorptionForm absorption = AbsorptionForm::Constraint;
+  double gb_vapour_max = 1;    // MDi and ADV-μ: GB cells count only where φ_V ≤ this (1: all)
+  bool mu_hat_truncated = false;  // μ̂ over the surface region φ_Vφ_s ≥ g_T only (default: all cells)
   int interval = 1;            // steps between velocity updates
   double disp_limit = 0.5;     // |u_g| ≤ C Δx per step (MDi), CFL number (ADV-μ, imposed)
   double g_T = 0.14;           // GB region φ_aφ_b ≥ g_T

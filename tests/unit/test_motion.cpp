@@ -216,3 +216,30 @@ TEST(Absorption, FractionSaturatesAtOneWhateverOmega) {
   EXPECT_NEAR(absorbed_fraction(1e-5, 1e-2, 1.035), 1.035 * 1e-3, 1e-6);  // rate regime
   EXPECT_NEAR(absorbed_fraction(1e-5, 1e-5, 0.5), 0.5 * (1 - std::exp(-1.0)), 1e-15);
 }
+
+TEST(SurfaceMean, WeightsOverAllCellsOrTheSurfaceRegion) {
+  EXPECT_EQ(surface_weight(0.5, 0.5, false, 0.14), 1.0);
+  EXPECT_NEAR(surface_weight(0.95, 0.05, false, 0.14), 0.19, 1e-15);  // a foot cell counts
+  EXPECT_EQ(surface_weight(0.95, 0.05, true, 0.14), 0.0);             // ... unless truncated
+  EXPECT_EQ(surface_weight(0.5, 0.5, true, 0.14), 1.0);
+}
+
+// -gb_vapour_max: the GB cells counted shrink to those with little or no vapour. Two particles
+// at R = 10 voxels, t = 0: every GB cell touches the neck's vapour (the diffuse junction is as
+// wide as the neck), so the core measure finds no boundary at all.
+TEST(GbMeasure, VapourMaxKeepsTheCellsInsideTheSolid) {
+  PairState st(0.0);
+  GrainMotion motion(PETSC_COMM_WORLD, MotionParams{});
+  motion.init(st.g, st.scene, st.U);
+  std::vector<double> V;
+  for (double vmax : {1.0, 0.05, 0.0}) {
+    GbParams gp{st.m.eps, 0.14, vmax};
+    std::vector<Contact> all;
+    gb_contacts(st.g, st.U, nullptr, motion.table(), gp, &all);
+    V.push_back(all.empty() ? 0.0 : all[0].V);
+  }
+  EXPECT_GT(V[0], 0.0);
+  EXPECT_GT(V[1], 0.0);
+  EXPECT_LT(V[1], 0.5 * V[0]);  // most of the paper's GB weight sits in cells with vapour
+  EXPECT_EQ(V[2], 0.0);
+}
