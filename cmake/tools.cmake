@@ -23,7 +23,7 @@ add_test(NAME options_doc_check
                  ${CMAKE_CURRENT_BINARY_DIR}/tools_options_doc)
 
 # Python tools against real (small) runs of the program.
-foreach(t IN ITEMS sweep python_figures paraview_render)
+foreach(t IN ITEMS sweep compare python_figures necks paraview_render)
   add_test(NAME ${t}
            COMMAND ${PFS_TOOLS_PY} ${PFS_TOOLS_TEST_DIR}/test_${t}.py
                    $<TARGET_FILE:pfsinter> ${CMAKE_CURRENT_BINARY_DIR}/tools_${t})
@@ -32,3 +32,8 @@ endforeach()
 set_tests_properties(options_doc_check PROPERTIES ENVIRONMENT "${PFS_TOOLS_ENV}")
 # No pvpython: the test says so and exits 77, which ctest reports as skipped.
 set_tests_properties(paraview_render PROPERTIES SKIP_RETURN_CODE 77)
+
+# The checkout stands alone: no tracked file refers to a folder beside it (skipped outside git).
+add_test(NAME standalone_refs
+         COMMAND ${PFS_TOOLS_PY} ${PFS_TOOLS_TEST_DIR}/test_standalone_refs.py ${CMAKE_SOURCE_DIR})
+set_tests_properties(standalone_refs PROPERTIES SKIP_RETURN_CODE 77)

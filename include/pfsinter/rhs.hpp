@@ -2,19 +2,24 @@
 #pragma once
 #include <petscvec.h>
 
+#include <functional>
+
 #include "pfsinter/advection.hpp"
 #include "pfsinter/grid.hpp"
 #include "pfsinter/params.hpp"
 #include "pfsinter/stencil.hpp"
+#include "pfsinter/sweep.hpp"
 
 namespace pfs {
 
 struct RhsWork {
-  CellCache cache;
+  CellCache cache;  // the full per-cell cache of the passes that still use one (IMEX, energies)
+  SweepWork sweep;  // the ring of the sweeps (sweep.hpp)
 };
 
 // Forces −δΩ/δφ_a (before the Lagrange multiplier) at one cell: the exact gradient of the
 // discrete grand potential Ω = ΔV[Σ_faces ε a_f + Σ_cells (w/ε + Σ h_b ψ_b(μ))] at fixed μ.
+// The cache's values gathered for model::listed_forces, the function the sweeps call.
 void cell_forces(const CellCache& cc, PetscInt cell, const FaceNeighbours& f, const int* active,
                  int nactive, double dx, const ModelParams& m, double* force);
 
@@ -31,15 +36,8 @@ inline double solid_diffusion(const CellCache& cc, PetscInt c, const FaceNeighbo
   return dc * inv_dx2;
 }
 
-// Advection of the slots at one cell (the divergences A_s, φ̇_s = −A_s), outside λ
-// (MODEL.md §3): where the vapour is active it takes −ΣA_s (it is derived); where it is not,
-// the grains' mean is removed so that Σφ stays 1. a_s[K] is zero for the inactive slots.
-void advect_cell(const Grid& g, const Box& b, const Stencil& st, const AdvectionField& adv,
-                 const CellCache& cc, PetscInt c, const int* active, int na, PetscInt i,
-                 PetscInt j, PetscInt k, double* a_s);
-
-// dU/dt from the ghosted local state Uloc into the global vector F. `adv` carries the
-// grains' velocities (nullptr or inactive: no advection, the DO model). With
+// dU/dt from the ghosted local state Uloc into the global vector F (rhs_sweep). `adv` carries
+// the grains' velocities (nullptr or inactive: no advection, the DO model). With
 // `diffusion = false` the μ diffusion of c is left out (it is the implicit part of IMEX).
 PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, RhsWork* w,
                             const AdvectionField* adv = nullptr, bool diffusion = true);
@@ -47,6 +45,13 @@ PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F
 // This rank's share of the two energies below, from a filled cache.
 void local_energies(const Grid& g, const Box& b, const ModelParams& m, const CellCache& cc,
                     double* grand_potential, double* free_energy);
+
+// The same over the owned cells of a ghosted state with the sweep's ring (no cache); `also`
+// (may be empty) is called for every owned cell with the ring filled around it, so that other
+// per-cell sums share the pass.
+PetscErrorCode ring_energies(const Grid& g, const ModelParams& m, const PetscScalar* u, const Box& b,
+                             SweepWork* w, double* grand_potential, double* free_energy,
+                             const std::function<void(PetscInt, PetscInt, PetscInt, PetscInt)>& also);
 
 // The discrete grand potential Ω at fixed μ field (for tests of cell_forces) and the free
 // energy F = ∫ [ε a + w/ε + χμ²/2] dV (MODEL.md §7) of a ghosted local state; both global.

@@ -29,8 +29,7 @@ for name, text in pair.items():
     print(f"{name}: centre distance {dist[0]:.6f} -> {dist[1]:.6f} ({rel:+.2e})")
     expect(rel < -1e-4, f"{name}: the two spheres approach under MDi ({rel:+.2e})")
 
-packing = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "data", "packings",
-                       "51particles.cloud")
+packing = os.path.join(os.path.dirname(__file__), "..", "..", "data", "packings", "51particles.cloud")
 series = []
 for n in (1, 2):
     out = f"{scratch}/p51_{n}"
@@ -49,5 +48,10 @@ s = series[0]
 print("51 grains: density", np.round(s["density"], 6), "contacts", s["contacts"], "coordination",
       np.round(s["coordination"], 3), "of", s["coord_grains"], "inner grains")
 expect(np.all(s["grains"] == 51), "every grain labels cells")
+# A packing has no first and last grain: no two-grain strain, but the density box's strain.
+expect(np.all(np.isnan(s["strain"])) and np.all(np.isnan(s["rigid_strain"])),
+       "packing: the first/last-grain strain is not reported (nan)")
+expect(s["box_strain"][0] == 0 and np.all(np.isfinite(s["box_strain"])),
+       f"packing: box strain reported from 0 ({s['box_strain']})")
 expect(np.all(s["coordination"] > 1) and np.all(s["coordination"] < 14), "coordination within (1, 14)")
 common.finish()

@@ -243,3 +243,63 @@ TEST(GbMeasure, VapourMaxKeepsTheCellsInsideTheSolid) {
   EXPECT_LT(V[1], 0.5 * V[0]);  // most of the paper's GB weight sits in cells with vapour
   EXPECT_EQ(V[2], 0.0);
 }
+
+// The response's advection (mdi_absorption.cpp) is the right-hand side's: χ dμ/dt from
+// advection_mu_rate equals ċ − Σ ∂h_S/∂φ_a φ̇_a of rhs(with velocities) − rhs(without).
+TEST(Absorption, ResponseAdvectionIsTheRhsAdvection) {
+  PairState st(-0.05);
+  MotionParams mp;
+  mp.model = MotionModel::Imposed;
+  GrainMotion motion(PETSC_COMM_WORLD, mp);
+  motion.init(st.g, st.scene, st.U);
+  MotionReport rep;
+  motion.update(st.g, st.m, st.U, st.Ul, 1e-5, &rep);
+  AdvectionField adv = motion.field();
+  adv.velocity = {{3.0, 0.5, 0}, {-2.0, 0.25, 0}};  // approach, and some shear
+  const Grid& g = st.g;
+  DMGlobalToLocal(g.da, st.U, INSERT_VALUES, st.Ul);
+  Box b;
+  grid_box(g, &b);
+  CellCache cc;
+  cc.want_h = true;
+  const PetscScalar* u;
+  VecGetArrayRead(st.Ul, &u);
+  fill_cell_cache(g, b, st.m, u, &cc);
+  VecRestoreArrayRead(st.Ul, &u);
+  DM dm1;
+  Vec r;
+  gb_jump_dm(g, &dm1);
+  DMCreateGlobalVector(dm1, &r);
+  advection_mu_rate(g, cc, adv, r);
+  Vec F0, F1;
+  VecDuplicate(st.U, &F0);
+  VecDuplicate(st.U, &F1);
+  RhsWork w;
+  rhs_evaluate(g, st.m, st.Ul, F1, &w, &adv);
+  rhs_evaluate(g, st.m, st.Ul, F0, &w, nullptr);
+  VecAXPY(F1, -1.0, F0);
+  const PetscScalar *f, *rr;
+  VecGetArrayRead(F1, &f);
+  VecGetArrayRead(r, &rr);
+  double worst = 0, scale = 0;
+  const int n = g.K + 1;
+  for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
+    for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
+      const PetscInt o = b.oindex(i, j, 0);
+      const double* p = cc.phases(b.gindex(i, j, 0));
+      std::vector<double> dphi(n, 0.0);
+      for (int s = 0; s < g.K; ++s) dphi[1 + s] = f[o * g.dof() + s], dphi[0] -= dphi[1 + s];
+      double want = f[o * g.dof() + g.conc()];
+      for (int a = 0; a < n; ++a) want -= model::dh_solid(p, n, a) * dphi[a];
+      worst = std::max(worst, std::fabs(rr[o] - want));
+      scale = std::max(scale, std::fabs(want));
+    }
+  VecRestoreArrayRead(F1, &f);
+  VecRestoreArrayRead(r, &rr);
+  EXPECT_GT(scale, 1.0);
+  EXPECT_LT(worst, 1e-10 * scale);
+  VecDestroy(&F0);
+  VecDestroy(&F1);
+  VecDestroy(&r);
+  DMDestroy(&dm1);
+}
