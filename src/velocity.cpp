@@ -504,7 +504,7 @@ PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, 
     if (flip && std::fabs(now.j) > std::fabs(it->second.j)) now.growing_flips = it->second.growing_flips + 1;
     pending_jumps_[{c.a, c.b}] = now;
     if ((flip && rep->limit_factor < 1) || now.growing_flips >= 3) {
-      if (!rep->failure.empty()) continue;
+      if (!rep->rejection.empty()) continue;
       char buf[320];
       std::snprintf(buf, sizeof buf,
                     "MDi absorption oscillates: the jump across boundary %lld-%lld flipped sign "
@@ -512,7 +512,7 @@ PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, 
                     static_cast<long long>(c.a), static_cast<long long>(c.b), it->second.j, now.j,
                     rep->limit_factor < 1 ? " while the displacement limit -disp_limit was active"
                                           : ", growing, on three updates in a row");
-      rep->failure = buf;
+      rep->rejection = buf;
     }
   }
   PetscFunctionReturn(0);

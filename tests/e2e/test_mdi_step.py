@@ -3,7 +3,9 @@
 1. Omega's scaling: with t_r << dt the constraint form absorbs the whole deficit whatever Omega
    is, so a run at 5x the paper's Omega gives the paper-Omega strain (t = 0.02, dt_factor 0.25,
    within 3 %; the relaxation form diverged there and the limiter hid it: -4.93 % instead of
-   -5.76 %). The relaxation form at 5x Omega is stopped with one line saying why (exit 2).
+   -5.76 %). The relaxation form at 5x Omega oscillates: every attempt of the step is rejected
+   (halving the step does not help: the jump does not shrink with it) and the run stops with
+   one line saying why (exit 2).
 2. A last step shortened to land on -ts_max_time moves the grains by the velocity of a whole
    step times its own length: its max speed is that of the step before (within 3 %; it was
    dt/dt_short times larger), and its strain lies on the line between the unshortened run's

@@ -2,7 +2,7 @@
 
 - Two particles shrink under MDi and ADV-μ; in the early stage (neck ≤ 0.8 R) the outer
   extent of the pair shrinks ≥ 3× less under DO than under MDi, and MDi's barycentre strain
-  exceeds DO's. MDi and ADV-μ agree for two particles (the paper) within 10 %.
+  exceeds DO's. MDi and ADV-μ agree for two particles (the paper) within 5 % at R = 20 voxels.
 - MDi never raises the free energy (p_ext = 0), checked every 20 steps.
 - Two grains: LSQR and the linear fit give the same time series (1e-8 relative, tight LSQR).
 - A symmetric 3-disc chain (its two spacings stay equal): both give the same end-to-end
@@ -34,7 +34,18 @@ expect(mdi["strain"] < 0 and adv["strain"] < 0, "the pair shrinks under MDi and 
 expect(abs(do["extent"]) * 3 <= abs(mdi["extent"]) and mdi["extent"] < 0,
        f"outer extent: DO {do['extent']:+.5f} shrinks >= 3x less than MDi {mdi['extent']:+.5f}")
 expect(mdi["strain"] < do["strain"], f"MDi barycentre strain {mdi['strain']:+.5f} exceeds DO's {do['strain']:+.5f}")
-expect(abs(mdi["strain"] / adv["strain"] - 1) < 0.1, f"MDi and ADV-mu agree within 10 % ({mdi['strain']/adv['strain']-1:+.3f})")
+# MDi and ADV-mu agree (the paper) once the interface is thin against the particle: at the
+# default R = 10 voxels (eps/R = 0.4) they differ by 10 %, at R = 20 (eps/R = 0.2, the same
+# particles) by 1.7 %, at R = 40 by 1.3 % (docs/validation.md, bench/resolution_convergence.sh).
+pair20 = ["-radius", 20, "-dx", 0.05, "-distance", 33.42, "-ts_max_time", 0.02,
+          "-output_interval", 100000, "-monitor_interval", 100000]
+fine = {}
+for model in ("mdi", "advmu"):
+    out = f"{scratch}/pair20_{model}"
+    common.run(exe, pair20 + ["-model", model], out)
+    fine[model] = Run(out).series["strain"][-1]
+rel = fine["mdi"] / fine["advmu"] - 1
+expect(abs(rel) < 0.05, f"R = 20: MDi {fine['mdi']:+.5f} and ADV-mu {fine['advmu']:+.5f} agree within 5 % ({rel:+.3f})")
 rise = np.max(np.diff(mdi["F"]))
 expect(rise <= 1e-12 * abs(mdi["F"][0]), f"MDi never raises the free energy (largest change {rise:+.2e})")
 
