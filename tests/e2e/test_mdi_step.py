@@ -9,8 +9,8 @@
 2. A last step shortened to land on -ts_max_time moves the grains by the velocity of a whole
    step times its own length: its max speed is that of the step before (within 3 %; it was
    dt/dt_short times larger), and its strain lies on the line between the unshortened run's
-   two steps around it (within 1e-4 of one step's change, measured 2e-7; the shortened step moved a whole
-   step's jump before).
+   two steps around it (within 1e-4 of one step's change, measured 2e-7; the shortened step
+   moved a whole step's jump before).
 """
 import numpy as np
 
