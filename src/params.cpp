@@ -77,6 +77,9 @@ std::vector<OptionSpec> pfsinter_option_table() {
        {}, "model=advmu|mdi"},
       {"velocity_interval", T::Int, "1", 1, 1e9, "steps", "steps between velocity updates", {},
        "model=advmu|mdi"},
+      {"gb_vapour_max", T::Real, "1", 0, 1, "",
+       "a cell of the GB region (phi_a phi_b >= g_T) counts only where the vapour fraction is at "
+       "most this (1: every cell, the paper; 0: the GB core)", {}, "model=advmu|mdi"},
       {"disp_limit", T::Real, "0.5", 1e-3, 1, "cells",
        "largest grain displacement per step (MDi) / CFL number (ADV-mu, -test_velocity)", {}, moving},
       {"advection", T::Choice, "vanleer", 0, 0, "",
@@ -97,6 +100,14 @@ std::vector<OptionSpec> pfsinter_option_table() {
        {"boundary", "global"}, "model=mdi"},
       {"absorb_only", T::Flag, "false", 0, 0, "",
        "a boundary whose jump would push its grains apart does not move them", {}, "model=mdi"},
+      {"absorption", T::Choice, "constraint", 0, 0, "",
+       "absorption per step: each boundary's jump removes min(1, f_Omega (1 - exp(-dt/t_r))) "
+       "of its deficit, using its measured response (constraint), or the paper's formula "
+       "turned into a jump directly (relaxation; diverges once f_Omega G' > 2, e.g. 5x -omega)",
+       {"constraint", "relaxation"}, "model=mdi"},
+      {"mu_hat_region", T::Choice, "all", 0, 0, "",
+       "surface mean mu_hat: weight 4 phi_V phi_a over all cells, or over the surface region "
+       "phi_V phi_a >= g_T only (gT)", {"all", "gT"}, "model=mdi"},
   });
   add("Time stepping", {
       {"dt_factor", T::Real, "1", 1e-6, 100, "",
@@ -253,6 +264,10 @@ Params read_params(const Options& o) {
   v.displacement = parse_displacement_method(o.choice("displacement"));
   v.mu_hat_global = o.choice("mu_hat") == "global";
   v.absorb_only = o.flag("absorb_only");
+  v.absorption = o.choice("absorption") == "relaxation" ? AbsorptionForm::Relaxation
+                                                        : AbsorptionForm::Constraint;
+  v.gb_vapour_max = o.real("gb_vapour_max");
+  v.mu_hat_truncated = o.choice("mu_hat_region") == "gT";
   v.interval = static_cast<int>(o.integer("velocity_interval"));
   v.disp_limit = o.real("disp_limit");
   v.limiter = parse_limiter(o.choice("advection"));

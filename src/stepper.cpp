@@ -276,6 +276,13 @@ PetscErrorCode pre_step(TS ts) {
     dt = proposed;
     s->last.limit = "adapt";
   }
+  // The step the velocities are computed for: the one before it is shortened to land on the
+  // end time or a -series_dt row. MDi's jump absorbs the deficit gathered over about one such
+  // step, so its rate is jump/Δt of that step, and a shortened step moves the grains by rate ×
+  // its own length (a jump computed for the short step moved them a whole step's jump: max
+  // speed × Δt/Δt_short).
+  const double dt_motion = dt;
+  s->motion_rejection.clear();
   const double left = s->t_end - t;
   if (left <= dt * (1 + 1e-9)) {
     dt = left;
@@ -297,7 +304,7 @@ PetscErrorCode pre_step(TS ts) {
       // whole interval (v = u/(interval·Δt)), not of one step repeated interval times (which
       // moved the grains interval × too far and turned the chain's shrinkage into growth).
       const double t0 = MPI_Wtime();
-      PetscCall(s->motion->update(*s->grid, s->model, U, s->Uloc, dt * mp.interval,
+      PetscCall(s->motion->update(*s->grid, s->model, U, s->Uloc, dt_motion * mp.interval,
                                   &s->motion_report));
       scattered = true;  // the update leaves the (remapped) U in Uloc
       s->time_motion += MPI_Wtime() - t0;
@@ -306,6 +313,7 @@ PetscErrorCode pre_step(TS ts) {
         PetscFunctionReturn(0);
       }
       if (s->motion_report.limit_factor < 1) ++s->limited_steps;
+      s->motion_rejection = s->motion_report.rejection;
       s->time_lsqr += s->motion_report.lsqr_seconds;
       s->time_linear += s->motion_report.linear_seconds;
       s->lsqr_iterations += s->motion_report.lsqr_iterations;
@@ -408,6 +416,7 @@ PetscErrorCode post_step(TS ts) {
   std::string what;
   if (s->fused) sweep_problem(s, &what);  // found by the sweep, no pass
   else PetscCall(check_state(s, U, &what));
+  if (what.empty()) what = s->motion_rejection;  // the velocities of the step were not sound
   if (!what.empty()) {
     ++s->rejections;
     ++s->total_rejections;

@@ -7,6 +7,7 @@
 #pragma once
 #include <cmath>
 #include <istream>
+#include <map>
 #include <memory>
 #include <string>
 #include <utility>
@@ -15,12 +16,17 @@
 #include "pfsinter/advection.hpp"
 #include "pfsinter/contact_solver.hpp"
 #include "pfsinter/contacts.hpp"
+#include "pfsinter/gb_integrals.hpp"
 #include "pfsinter/params.hpp"
 #include "pfsinter/velocity_params.hpp"
 #include "pfsinter/scene.hpp"
 #include "pfsinter/stencil.hpp"
 
 namespace pfs {
+
+// Weight of a cell in the surface mean μ̂ for grain slot s: 4φ_Vφ_s over every cell (default;
+// smooth in time), or only on the surface region φ_Vφ_s ≥ g_T (`truncated`, -mu_hat_region gT).
+double surface_weight(double phi_v, double phi_s, bool truncated, double g_T);
 
 // Ω N_A / V_m with Ω in units of l0³ = 1e-24 m³ and V_m = 7.1e-6 m³/mol (paper, Table 1).
 double vacancy_volume_factor(double omega);
@@ -36,7 +42,13 @@ struct MotionReport {
   double lsqr_seconds = 0;    // wall time of the contact solve by KSPLSQR (all dimensions)
   double linear_seconds = 0;  // ... and by the linear fit
   PetscInt remapped = 0;      // grains moved to another slot
+  // MDi, constraint form: the range of the boundaries' measured response G' = R_b l0 (the
+  // fraction of a jump's deficit-equivalent the advection fills) and how many boundaries had
+  // none (the contact solve could not realise their trial jump; they take the mean).
+  double gb_response_min = 0, gb_response_max = 0;
+  PetscInt unmeasured = 0;
   std::string failure;        // non-empty: the run cannot go on (contact solve failed, slot-mates touch)
+  std::string rejection;      // non-empty: reject the step (MDi's absorption oscillates)
 };
 
 class GrainMotion {
@@ -74,6 +86,16 @@ class GrainMotion {
   PetscErrorCode advmu_velocities(const Grid& g, const ModelParams& m, Vec Uloc, MotionReport* rep);
   PetscErrorCode mdi_velocities(const Grid& g, const ModelParams& m, Vec U, Vec Uloc, double dt,
                                 MotionReport* rep);
+  // jump_ = scale · μ at every owned cell (from cache_).
+  PetscErrorCode fill_density(const Grid& g, double scale);
+  // C u = Δu for the jumps in `all` (method -displacement), replicated u per grain.
+  PetscErrorCode solve_contacts(const Grid& g, const std::vector<Contact>& all,
+                                std::vector<Vec3>* u, MotionReport* rep);
+  // Constraint form: every boundary's jump a·D_b/R_b along its normal, R_b measured from the
+  // advection of a trial displacement (mdi_absorption.hpp).
+  PetscErrorCode calibrate_jumps(const Grid& g, const GbParams& gp, Vec U, double a,
+                                 const std::vector<double>& deficit, std::vector<Contact>* all,
+                                 MotionReport* rep);
   void count_contacts(const std::vector<Contact>& all);
 
   MPI_Comm comm_;
@@ -87,6 +109,14 @@ class GrainMotion {
   DM jump_dm_ = nullptr;  // dof-1 layout of the per-cell jump density ΩΔn
   Vec jump_ = nullptr;
   bool warned_no_slot_ = false;
+  // Normal jumps per boundary of the last accepted update and of the pending one (the
+  // oscillation check compares them).
+  struct Jump {
+    double j = 0;           // (u_a − u_b)·n̂
+    int growing_flips = 0;  // updates in a row on which it flipped sign and grew
+  };
+  std::map<std::pair<PetscInt, PetscInt>, Jump> last_jumps_, pending_jumps_;
+  bool has_pending_ = false;
   // The last contact graph, its partition and components: C is rebuilt only when it changes.
   std::vector<std::pair<PetscInt, PetscInt>> last_pairs_;
   Ownership own_;

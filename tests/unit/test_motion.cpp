@@ -2,10 +2,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "pfsinter/advection.hpp"
 #include "pfsinter/model.hpp"
 #include "pfsinter/scene.hpp"
+#include "pfsinter/gb_integrals.hpp"
+#include "pfsinter/mdi_absorption.hpp"
+#include "pfsinter/rhs.hpp"
 #include "pfsinter/velocity.hpp"
 
 using namespace pfs;
@@ -111,4 +116,190 @@ TEST(VelocitySign, MomentumIsConserved) {
 
 TEST(Vacancies, VolumeFactorIsOmegaAvogadroOverMolarVolume) {
   EXPECT_NEAR(vacancy_volume_factor(1.22e-5), 1.22e-29 * 6.02214076e23 / 7.1e-6, 1e-12);
+}
+
+namespace {
+
+// The GB's deficit χ(μ̂ − μ̄) of a two-grain state, μ̂ the surface mean (weights 4φ_Vφ_s), μ̄
+// the GB mean of gb_contacts (weights 4φ_0φ_1 over φ_0φ_1 ≥ g_T).
+double pair_deficit(PairState& st, Vec U, const GrainTable& t) {
+  const Grid& g = st.g;
+  DMGlobalToLocal(g.da, U, INSERT_VALUES, st.Ul);
+  Box b;
+  grid_box(g, &b);
+  CellCache cc;
+  const PetscScalar* u;
+  VecGetArrayRead(st.Ul, &u);
+  fill_cell_cache(g, b, st.m, u, &cc);
+  VecRestoreArrayRead(st.Ul, &u);
+  DM dm1;
+  Vec mu;
+  gb_jump_dm(g, &dm1);
+  DMCreateGlobalVector(dm1, &mu);
+  PetscScalar* s;
+  VecGetArray(mu, &s);
+  double sw[2] = {0, 0};
+  for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
+    for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
+      const PetscInt c = b.gindex(i, j, 0);
+      const double* p = cc.phases(c);
+      s[b.oindex(i, j, 0)] = cc.mu[c];
+      const double w = 4 * p[0] * (p[1] + p[2]);
+      sw[0] += w * cc.mu[c];
+      sw[1] += w;
+    }
+  VecRestoreArray(mu, &s);
+  MPI_Allreduce(MPI_IN_PLACE, sw, 2, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+  std::vector<Contact> all;
+  gb_contacts(g, U, mu, t, GbParams{st.m.eps, 0.14}, &all);
+  VecDestroy(&mu);
+  DMDestroy(&dm1);
+  EXPECT_EQ(all.size(), 1u);
+  return st.m.chi * (sw[0] / sw[1] - all.at(0).mean);
+}
+
+}  // namespace
+
+// Constraint form with t_r ≪ Δt: the step's jump, advected, removes the whole deficit (to the
+// linearisation of h_S); the relaxation form leaves (1 − f_Ω G′) of it, G′ < 1 the measured
+// response.
+TEST(Absorption, ConstraintStepRemovesTheDeficit) {
+  PairState st(-0.05);  // a jump of 0.03 cells: the advection is close to linear in it
+  const double dt = 1e-5;
+  double g_prime = 0;
+  for (AbsorptionForm form : {AbsorptionForm::Constraint, AbsorptionForm::Relaxation}) {
+    MotionParams mp;
+    mp.model = MotionModel::MDi;
+    mp.absorption = form;
+    mp.disp_limit = 1;
+    GrainMotion motion(PETSC_COMM_WORLD, mp);
+    motion.init(st.g, st.scene, st.U);
+    MotionReport rep;
+    motion.update(st.g, st.m, st.U, st.Ul, dt, &rep);
+    ASSERT_EQ(rep.limit_factor, 1.0);
+    const double before = pair_deficit(st, st.U, motion.table());
+    // One Euler step of the advection alone: the RHS with the velocities minus without.
+    Vec F0, F1, U1;
+    VecDuplicate(st.U, &F0);
+    VecDuplicate(st.U, &F1);
+    VecDuplicate(st.U, &U1);
+    RhsWork w;
+    DMGlobalToLocal(st.g.da, st.U, INSERT_VALUES, st.Ul);
+    rhs_evaluate(st.g, st.m, st.Ul, F1, &w, &motion.field());
+    rhs_evaluate(st.g, st.m, st.Ul, F0, &w, nullptr);
+    VecAXPY(F1, -1.0, F0);
+    VecWAXPY(U1, dt, F1, st.U);
+    const double after = pair_deficit(st, U1, motion.table());
+    VecDestroy(&F0);
+    VecDestroy(&F1);
+    VecDestroy(&U1);
+    EXPECT_GT(before, 0.0);
+    if (form == AbsorptionForm::Constraint) {
+      // Measured: 0.0041 -> -7e-5 (μ̂ and the weights move a little with the surfaces).
+      EXPECT_LT(std::fabs(after), 0.05 * before) << "deficit " << before << " -> " << after;
+      g_prime = rep.gb_response_min;
+      EXPECT_EQ(rep.gb_response_min, rep.gb_response_max);  // one boundary
+      EXPECT_GT(g_prime, 0.1);
+      EXPECT_LT(g_prime, 1.0);
+      EXPECT_EQ(rep.unmeasured, 0);
+    } else {
+      // The paper's jump l0 f_Ω D is filled to G′ (measured 0.30 here): 72 % of D is left.
+      const double left = 1 - vacancy_volume_factor(mp.omega) * g_prime;
+      EXPECT_NEAR(after / before, left, 0.05) << "deficit " << before << " -> " << after;
+    }
+  }
+}
+
+TEST(Absorption, FractionSaturatesAtOneWhateverOmega) {
+  EXPECT_EQ(absorbed_fraction(1e-5, 1e-8, 1.035), 1.0);
+  EXPECT_EQ(absorbed_fraction(1e-5, 1e-8, 5.17), 1.0);
+  EXPECT_NEAR(absorbed_fraction(1e-5, 1e-2, 1.035), 1.035 * 1e-3, 1e-6);  // rate regime
+  EXPECT_NEAR(absorbed_fraction(1e-5, 1e-5, 0.5), 0.5 * (1 - std::exp(-1.0)), 1e-15);
+}
+
+TEST(SurfaceMean, WeightsOverAllCellsOrTheSurfaceRegion) {
+  EXPECT_EQ(surface_weight(0.5, 0.5, false, 0.14), 1.0);
+  EXPECT_NEAR(surface_weight(0.95, 0.05, false, 0.14), 0.19, 1e-15);  // a foot cell counts
+  EXPECT_EQ(surface_weight(0.95, 0.05, true, 0.14), 0.0);             // ... unless truncated
+  EXPECT_EQ(surface_weight(0.5, 0.5, true, 0.14), 1.0);
+}
+
+// -gb_vapour_max: the GB cells counted shrink to those with little or no vapour. Two particles
+// at R = 10 voxels, t = 0: every GB cell touches the neck's vapour (the diffuse junction is as
+// wide as the neck), so the core measure finds no boundary at all.
+TEST(GbMeasure, VapourMaxKeepsTheCellsInsideTheSolid) {
+  PairState st(0.0);
+  GrainMotion motion(PETSC_COMM_WORLD, MotionParams{});
+  motion.init(st.g, st.scene, st.U);
+  std::vector<double> V;
+  for (double vmax : {1.0, 0.05, 0.0}) {
+    GbParams gp{st.m.eps, 0.14, vmax};
+    std::vector<Contact> all;
+    gb_contacts(st.g, st.U, nullptr, motion.table(), gp, &all);
+    V.push_back(all.empty() ? 0.0 : all[0].V);
+  }
+  EXPECT_GT(V[0], 0.0);
+  EXPECT_GT(V[1], 0.0);
+  EXPECT_LT(V[1], 0.5 * V[0]);  // most of the paper's GB weight sits in cells with vapour
+  EXPECT_EQ(V[2], 0.0);
+}
+
+// The response's advection (mdi_absorption.cpp) is the right-hand side's: χ dμ/dt from
+// advection_mu_rate equals ċ − Σ ∂h_S/∂φ_a φ̇_a of rhs(with velocities) − rhs(without).
+TEST(Absorption, ResponseAdvectionIsTheRhsAdvection) {
+  PairState st(-0.05);
+  MotionParams mp;
+  mp.model = MotionModel::Imposed;
+  GrainMotion motion(PETSC_COMM_WORLD, mp);
+  motion.init(st.g, st.scene, st.U);
+  MotionReport rep;
+  motion.update(st.g, st.m, st.U, st.Ul, 1e-5, &rep);
+  AdvectionField adv = motion.field();
+  adv.velocity = {{3.0, 0.5, 0}, {-2.0, 0.25, 0}};  // approach, and some shear
+  const Grid& g = st.g;
+  DMGlobalToLocal(g.da, st.U, INSERT_VALUES, st.Ul);
+  Box b;
+  grid_box(g, &b);
+  CellCache cc;
+  cc.want_h = true;
+  const PetscScalar* u;
+  VecGetArrayRead(st.Ul, &u);
+  fill_cell_cache(g, b, st.m, u, &cc);
+  VecRestoreArrayRead(st.Ul, &u);
+  DM dm1;
+  Vec r;
+  gb_jump_dm(g, &dm1);
+  DMCreateGlobalVector(dm1, &r);
+  advection_mu_rate(g, cc, adv, r);
+  Vec F0, F1;
+  VecDuplicate(st.U, &F0);
+  VecDuplicate(st.U, &F1);
+  RhsWork w;
+  rhs_evaluate(g, st.m, st.Ul, F1, &w, &adv);
+  rhs_evaluate(g, st.m, st.Ul, F0, &w, nullptr);
+  VecAXPY(F1, -1.0, F0);
+  const PetscScalar *f, *rr;
+  VecGetArrayRead(F1, &f);
+  VecGetArrayRead(r, &rr);
+  double worst = 0, scale = 0;
+  const int n = g.K + 1;
+  for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
+    for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
+      const PetscInt o = b.oindex(i, j, 0);
+      const double* p = cc.phases(b.gindex(i, j, 0));
+      std::vector<double> dphi(n, 0.0);
+      for (int s = 0; s < g.K; ++s) dphi[1 + s] = f[o * g.dof() + s], dphi[0] -= dphi[1 + s];
+      double want = f[o * g.dof() + g.conc()];
+      for (int a = 0; a < n; ++a) want -= model::dh_solid(p, n, a) * dphi[a];
+      worst = std::max(worst, std::fabs(rr[o] - want));
+      scale = std::max(scale, std::fabs(want));
+    }
+  VecRestoreArrayRead(F1, &f);
+  VecRestoreArrayRead(r, &rr);
+  EXPECT_GT(scale, 1.0);
+  EXPECT_LT(worst, 1e-10 * scale);
+  VecDestroy(&F0);
+  VecDestroy(&F1);
+  VecDestroy(&r);
+  DMDestroy(&dm1);
 }
