@@ -19,20 +19,18 @@ PetscErrorCode advection_owner_map(const Grid& g, const GrainTable& t, Advection
   a->dx_ = g.dx;
   a->dim_ = g.dim;
   a->table_ = t;
-  a->by_slot_ = grains_by_slot(t, g.K);
+  a->index_.build(a->table_, g.K, g, slot_index_reach(a->table_, g));
   a->owner_.assign(static_cast<size_t>(a->box_.ghosted_cells()) * g.K, AdvectionField::kUnknown);
   PetscFunctionReturn(0);
 }
 
 PetscInt AdvectionField::find_owner(PetscInt cell, int s) const {
-  const auto& in_slot = by_slot_[static_cast<size_t>(s)];
-  if (in_slot.empty()) return -1;
   const Box& b = box_;
   const PetscInt i = cell % b.gm[0] + b.gs[0], j = (cell / b.gm[0]) % b.gm[1] + b.gs[1],
                  k = cell / (b.gm[0] * b.gm[1]) + b.gs[2];
   const auto x = [&](PetscInt q) { return (static_cast<double>(q) + 0.5) * dx_; };  // Grid::x
   const Vec3 p = {x(i), x(j), dim_ == 3 ? x(k) : 0.0};
-  return nearest_grain(table_, in_slot, p);
+  return index_.nearest(table_, s, p);
 }
 
 double advective_divergence(const Grid& g, const Box& b, const Stencil& st,

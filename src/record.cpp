@@ -11,6 +11,7 @@
 
 #include "pfsinter/coordination.hpp"
 #include "pfsinter/gb_integrals.hpp"
+#include "pfsinter/grain_sweep.hpp"
 #include "pfsinter/stepper.hpp"
 
 namespace pfs {
@@ -79,11 +80,20 @@ void log_contact_changes(Stepper* s, const std::vector<Contact>& all, PetscInt s
 // One row per grain for grains.csv; contacts counted from the fields (g ≥ g_T).
 PetscErrorCode write_grain_rows(Stepper* s, Vec U, PetscInt step, double t) {
   PetscFunctionBeginUser;
-  std::vector<Contact> all;
-  GbParams gp;
-  gp.eps = s->model.eps;
-  gp.g_T = s->motion->params().g_T;
-  PetscCall(gb_contacts(*s->grid, U, nullptr, s->motion->table(), gp, &all));
+  // The GB contacts from the ghosted state the record just filled (no second local vector).
+  const GrainTable& tab = s->motion->table();
+  SlotIndex index;
+  index.build(tab, s->grid->K, *s->grid, slot_index_reach(tab, *s->grid));
+  GrainSweepSpec spec;
+  spec.gb = true;
+  spec.gbp.eps = s->model.eps;
+  spec.gbp.g_T = s->motion->params().g_T;
+  GrainSweepSums sums;
+  PetscCall(grain_sweep(*s->grid, s->model, s->Uloc, &s->work.sweep,
+                        [&](PetscInt, int sl, const Vec3& x) { return index.nearest(tab, sl, x); },
+                        tab.grains.size(), spec, &sums));
+  const std::vector<Contact>& all = sums.contacts;
+  (void)U;
   log_contact_changes(s, all, step, t);
   std::vector<PetscInt> count(s->motion->table().grains.size(), 0);
   for (const auto& c : all) {

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "pfsinter/gb_integrals.hpp"
+#include "pfsinter/grain_sweep.hpp"
 #include "pfsinter/mdi_absorption.hpp"
 #include "pfsinter/model.hpp"
 #include "pfsinter/slot_remap.hpp"
@@ -22,10 +23,7 @@ double vacancy_volume_factor(double omega) {
   return omega * l0_cubed * avogadro / molar_volume;
 }
 
-GrainMotion::~GrainMotion() {
-  VecDestroy(&jump_);
-  DMDestroy(&jump_dm_);
-}
+GrainMotion::~GrainMotion() = default;
 
 PetscErrorCode GrainMotion::init(const Grid& g, const Scene& s, Vec U) {
   PetscFunctionBeginUser;
@@ -44,7 +42,8 @@ PetscErrorCode GrainMotion::init(const Grid& g, const Scene& s, Vec U) {
   field_.active = moves();
   field_.limiter = p_.limiter;
   field_.velocity.assign(table_.grains.size(), Vec3{0, 0, 0});
-  PetscCall(advection_owner_map(g, table_, &field_));
+  // The owners of (cell, slot), K ints per ghosted cell: only when grains move.
+  if (moves()) PetscCall(advection_owner_map(g, table_, &field_));
   if (p_.model == MotionModel::MDi) {
     // The contact KSP is built at the first velocity update; configuring one now reads the
     // -contact_* options before set-up checks for unused options, and fails early on bad ones.
@@ -115,7 +114,7 @@ PetscErrorCode GrainMotion::load_state(std::istream& in, const std::string& file
     last_jumps_[{a, b}] = jmp;
   }
   has_pending_ = false;
-  PetscCall(advection_owner_map(g, table_, &field_));
+  if (moves()) PetscCall(advection_owner_map(g, table_, &field_));
   PetscFunctionReturn(0);
 }
 
@@ -145,8 +144,12 @@ PetscErrorCode GrainMotion::update(const Grid& g, const ModelParams& m, Vec U, V
   PetscFunctionBeginUser;
   *rep = MotionReport{};
   rep->updated = true;
+  // The grains' masses and barycentres first: they define which grain a slot's cell belongs
+  // to (the nearest barycentre) for everything below. (Taken with the last update's
+  // barycentres instead, cells between two slot-mates change owner and the packings' density
+  // moves by 5e-11 in 40 steps.) Then slot-mates that came closer than two interface widths:
+  // one moves to a free slot.
   PetscCall(grain_table_update(g, U, &table_));
-  // Slot-mates that came closer than two interface widths: move one to a free slot.
   std::vector<RemapEvent> events;
   std::vector<CloseMates> close;
   int unresolved = 0;
@@ -178,6 +181,18 @@ PetscErrorCode GrainMotion::update(const Grid& g, const ModelParams& m, Vec U, V
   rep->remapped = static_cast<PetscInt>(events.size());
   PetscCall(advection_owner_map(g, table_, &field_));
   PetscCall(DMGlobalToLocal(g.da, U, INSERT_VALUES, Uloc));
+  // One pass for everything the model needs (grain_sweep.hpp): the surface sums and the GB
+  // integrals (MDi) or ADV-μ's force sums.
+  GrainSweepSpec spec;
+  spec.surface = p_.model == MotionModel::MDi || p_.model == MotionModel::AdvMu;
+  spec.surface_truncated = p_.mu_hat_truncated;
+  spec.gb = p_.model == MotionModel::MDi;
+  spec.advmu = p_.model == MotionModel::AdvMu;
+  spec.gbp.eps = m.eps;
+  spec.gbp.g_T = p_.g_T;
+  spec.gbp.vapour_max = p_.gb_vapour_max;
+  const OwnerFn owner = [&](PetscInt c, int s, const Vec3&) { return field_.owner_of(c, s); };
+  PetscCall(grain_sweep(g, m, Uloc, &sweep_, owner, table_.grains.size(), spec, &sums_));
   switch (p_.model) {
     case MotionModel::DO:
       break;
@@ -185,10 +200,10 @@ PetscErrorCode GrainMotion::update(const Grid& g, const ModelParams& m, Vec U, V
       for (auto& v : field_.velocity) v = p_.imposed;
       break;
     case MotionModel::AdvMu:
-      PetscCall(advmu_velocities(g, m, Uloc, rep));
+      advmu_velocities(m);
       break;
     case MotionModel::MDi:
-      PetscCall(mdi_velocities(g, m, U, Uloc, dt, rep));
+      PetscCall(mdi_velocities(g, m, Uloc, dt, rep));
       break;
   }
   for (size_t i = 0; i < table_.grains.size(); ++i) {
@@ -199,110 +214,17 @@ PetscErrorCode GrainMotion::update(const Grid& g, const ModelParams& m, Vec U, V
   PetscFunctionReturn(0);
 }
 
-// Per grain: Σ 4φ_Vφ_s μ and Σ 4φ_Vφ_s over the grain's cells (its free surface), and the
-// global surface mean μ̂ = Σ 4φ_V(1 − φ_V) μ / Σ 4φ_V(1 − φ_V).
-PetscErrorCode GrainMotion::surface_mu(const Grid& g, const ModelParams& m, Vec Uloc,
-                                       std::vector<double>* mu_g, std::vector<double>* w_g,
-                                       double* mu_global) {
-  PetscFunctionBeginUser;
-  Box b;
-  PetscCall(grid_box(g, &b));
-  const PetscScalar* u;
-  PetscCall(VecGetArrayRead(Uloc, &u));
-  fill_cell_cache(g, b, m, u, &cache_);
-  PetscCall(VecRestoreArrayRead(Uloc, &u));
+void GrainMotion::advmu_velocities(const ModelParams& m) {
+  // F_g = κ Σ χ(μ − μ̂ − p_ext)(∇φ_g − ∇φ_β) dV = κχ(Σ μ Δ∇ dV − (μ̂ + p_ext) Σ Δ∇ dV), μ̂ the
+  // global surface mean (c_S(μ) − c_eq: the solid's excess, not the mixture's).
   const size_t N = table_.grains.size();
-  std::vector<double> sums(2 * N + 2, 0.0);
-  for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
-    for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
-      for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
-        const PetscInt c = b.gindex(i, j, k);
-        const double* p = cache_.phases(c);
-        const double mu = cache_.mu[c];
-        if (p[model::kVapour] <= 0) continue;
-        for (int s = 0; s < g.K; ++s) {
-          if (p[1 + s] <= 0) continue;
-          const double w = surface_weight(p[model::kVapour], p[1 + s], p_.mu_hat_truncated, p_.g_T);
-          if (w == 0) continue;
-          const PetscInt gr = field_.owner_of(c, s);
-          if (gr < 0) continue;
-          sums[2 * gr] += w * mu;
-          sums[2 * gr + 1] += w;
-          sums[2 * N] += w * mu;
-          sums[2 * N + 1] += w;
-        }
-      }
-  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, sums.data(), static_cast<int>(sums.size()), MPI_DOUBLE,
-                             MPI_SUM, comm_));
-  mu_g->assign(N, 0.0);
-  w_g->assign(N, 0.0);
-  for (size_t q = 0; q < N; ++q) {
-    (*mu_g)[q] = sums[2 * q];
-    (*w_g)[q] = sums[2 * q + 1];
-  }
-  *mu_global = sums[2 * N + 1] > 0 ? sums[2 * N] / sums[2 * N + 1] : 0.0;
-  PetscFunctionReturn(0);
-}
-
-namespace {
-
-// Central difference of slot s (phase index 1+s) in direction d; one-sided at the boundary.
-double slot_gradient(const Grid& g, const Stencil& st, const CellCache& cc, PetscInt c,
-                     const PetscInt ijk[3], int a, int d) {
-  const PetscInt e = st.stride(d);
-  const bool lo = ijk[d] > 0, hi = ijk[d] < g.N[d] - 1;
-  const double pc = cc.phases(c)[a];
-  const double pl = lo ? cc.phases(c - e)[a] : pc, ph = hi ? cc.phases(c + e)[a] : pc;
-  const double span = (lo && hi) ? 2.0 : ((lo || hi) ? 1.0 : 0.0);
-  return span > 0 ? (ph - pl) / (span * g.dx) : 0.0;
-}
-
-}  // namespace
-
-PetscErrorCode GrainMotion::advmu_velocities(const Grid& g, const ModelParams& m, Vec Uloc,
-                                             MotionReport* rep) {
-  PetscFunctionBeginUser;
-  std::vector<double> mu_g, w_g;
-  double mu_hat;
-  PetscCall(surface_mu(g, m, Uloc, &mu_g, &w_g, &mu_hat));  // fills cache_ from Uloc
-  Box b;
-  PetscCall(grid_box(g, &b));
-  const Stencil st(g, b);
-  const size_t N = table_.grains.size();
-  std::vector<double> F(3 * N, 0.0);
-  std::vector<int> present(cache_.n);
-  const double dv = g.cell_volume();
-  for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
-    for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
-      for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
-        const PetscInt c = b.gindex(i, j, k), ijk[3] = {i, j, k};
-        const double* p = cache_.phases(c);
-        // c_S(μ) − c_eq = χ(μ − μ̂ − p_ext): the solid's excess, not the mixture's.
-        if (p[model::kVapour] > p_.gb_vapour_max) continue;  // not counted as GB
-        const double excess = m.chi * (cache_.mu[c] - mu_hat - p_.p_ext);
-        // Pairs of the grains present at the cell only (the mask; ascending as before).
-        const int np = nonzero_phases(cache_, c, present.data());
-        for (int x = 0; x < np; ++x)
-          for (int y = x + 1; y < np; ++y) {
-            if (model::is_vapour(present[x])) continue;
-            const int s1 = present[x] - 1, s2 = present[y] - 1;
-            if (p[1 + s1] * p[1 + s2] < p_.g_T) continue;
-            const PetscInt g1 = field_.owner_of(c, s1), g2 = field_.owner_of(c, s2);
-            if (g1 < 0 || g2 < 0) continue;
-            for (int d = 0; d < g.dim; ++d) {
-              const double diff = slot_gradient(g, st, cache_, c, ijk, 1 + s1, d) -
-                                  slot_gradient(g, st, cache_, c, ijk, 1 + s2, d);
-              F[3 * g1 + d] += p_.kappa * excess * diff * dv;
-              F[3 * g2 + d] -= p_.kappa * excess * diff * dv;
-            }
-          }
-      }
-  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, F.data(), static_cast<int>(F.size()), MPI_DOUBLE, MPI_SUM, comm_));
+  const double mu_hat = sums_.surface[2 * N + 1] > 0 ? sums_.surface[2 * N] / sums_.surface[2 * N + 1] : 0.0;
   for (size_t q = 0; q < N; ++q)
-    for (int d = 0; d < 3; ++d)
-      field_.velocity[q][d] = table_.grains[q].mass > 0 ? F[3 * q + d] / table_.grains[q].mass : 0.0;
-  (void)rep;
-  PetscFunctionReturn(0);
+    for (int d = 0; d < 3; ++d) {
+      const double F = p_.kappa * m.chi *
+                       (sums_.advmu[6 * q + d] - (mu_hat + p_.p_ext) * sums_.advmu[6 * q + 3 + d]);
+      field_.velocity[q][d] = table_.grains[q].mass > 0 ? F / table_.grains[q].mass : 0.0;
+    }
 }
 
 namespace {
@@ -326,24 +248,6 @@ double normal_jump(const Contact& c, const std::vector<Vec3>& u) {
 
 }  // namespace
 
-PetscErrorCode GrainMotion::fill_density(const Grid& g, double scale) {
-  PetscFunctionBeginUser;
-  if (!jump_dm_) {
-    PetscCall(gb_jump_dm(g, &jump_dm_));
-    PetscCall(DMCreateGlobalVector(jump_dm_, &jump_));
-  }
-  Box b;
-  PetscCall(grid_box(g, &b));
-  PetscScalar* s;
-  PetscCall(VecGetArray(jump_, &s));
-  for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
-    for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
-      for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i)
-        s[b.oindex(i, j, k)] = scale * cache_.mu[b.gindex(i, j, k)];
-  PetscCall(VecRestoreArray(jump_, &s));
-  PetscFunctionReturn(0);
-}
-
 PetscErrorCode GrainMotion::solve_contacts(const Grid& g, const std::vector<Contact>& all,
                                            std::vector<Vec3>* u, MotionReport* rep) {
   PetscFunctionBeginUser;
@@ -365,8 +269,8 @@ PetscErrorCode GrainMotion::solve_contacts(const Grid& g, const std::vector<Cont
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode GrainMotion::calibrate_jumps(const Grid& g, const GbParams& gp, Vec U,
-                                            double a, const std::vector<double>& deficit,
+PetscErrorCode GrainMotion::calibrate_jumps(const Grid& g, const ModelParams& m, const GbParams& gp,
+                                            Vec Uloc, double a, const std::vector<double>& deficit,
                                             std::vector<Contact>* all, MotionReport* rep) {
   PetscFunctionBeginUser;
   const double l0 = gb_l0(gp.eps);
@@ -391,10 +295,8 @@ PetscErrorCode GrainMotion::calibrate_jumps(const Grid& g, const GbParams& gp, V
   // The advection these displacements cause in unit time, and its effect on each GB's mean
   // χμ: the deficit removed per unit normal jump, R_b.
   field_.velocity = ut;
-  PetscCall(advection_mu_rate(g, cache_, field_, jump_));
-  std::vector<Contact> resp;
-  PetscCall(gb_contacts(g, U, jump_, table_, gp, &resp));
-  PetscCheck(resp.size() == all->size(), comm_, PETSC_ERR_PLIB, "GB response: contact sets differ");
+  std::vector<double> resp;
+  PetscCall(gb_response(g, m, Uloc, &sweep_, field_, gp, *all, &resp));
   std::vector<double> R(all->size(), 0.0);
   std::vector<char> ok(all->size(), 0);
   double rsum = 0;
@@ -403,8 +305,8 @@ PetscErrorCode GrainMotion::calibrate_jumps(const Grid& g, const GbParams& gp, V
     const double j = normal_jump((*all)[q], ut);
     const double sgn = deficit[q] >= 0 ? 1.0 : -1.0;
     // A boundary the contact solve could not open or close as asked has no measured response.
-    if (j * sgn >= 0.1 * l0 && resp[q].mean / j > 0) {
-      R[q] = resp[q].mean / j;
+    if (j * sgn >= 0.1 * l0 && resp[q] / j > 0) {
+      R[q] = resp[q] / j;
       ok[q] = 1;
       rsum += R[q];
       ++nok;
@@ -428,33 +330,38 @@ PetscErrorCode GrainMotion::calibrate_jumps(const Grid& g, const GbParams& gp, V
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, Vec U, Vec Uloc,
-                                           double dt, MotionReport* rep) {
+PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, Vec Uloc, double dt,
+                                           MotionReport* rep) {
   PetscFunctionBeginUser;
   const bool constraint = p_.absorption == AbsorptionForm::Constraint;
-  cache_.want_h = constraint;  // the response needs the advected solid h_s
-  std::vector<double> mu_g, w_g;
-  double mu_hat;
-  PetscCall(surface_mu(g, m, Uloc, &mu_g, &w_g, &mu_hat));
+  const size_t N = table_.grains.size();
+  const double* surf = sums_.surface.data();  // Σ w μ, Σ w per grain; [2N], [2N+1]: all
+  const double mu_hat = surf[2 * N + 1] > 0 ? surf[2 * N] / surf[2 * N + 1] : 0.0;
   const double f_omega = vacancy_volume_factor(p_.omega);
   // Relaxation n → n_eq over the step, integrated exactly: the factor 1 − exp(−Δt/t_r).
   const double relax = -std::expm1(-dt / p_.t_r);
-  // Relaxation form: the per-cell part of ΩΔn = f_Ω χ (μ̂ + p_ext − μ) relax is −f_Ω χ μ relax,
-  // the μ̂ part a constant per boundary added through its mean normal below. Constraint form:
-  // the density is μ, whose GB mean gives the deficit.
-  PetscCall(fill_density(g, constraint ? 1.0 : -f_omega * m.chi * relax));
-  std::vector<Contact> all;
+  // The sweep's GB sums have μ as the density. Relaxation form: the per-cell part of
+  // ΩΔn = f_Ω χ (μ̂ + p_ext − μ) relax is −f_Ω χ μ relax (its jump l0 Σ w s n̂ / V scales with
+  // it), the μ̂ part a constant per boundary added through its mean normal below. Constraint
+  // form: the GB mean of μ gives the deficit.
+  std::vector<Contact> all = sums_.contacts;
+  if (!constraint) {
+    const double scale = -f_omega * m.chi * relax;
+    for (auto& c : all) {
+      for (int d = 0; d < 3; ++d) c.du[d] *= scale;
+      c.mean *= scale;
+    }
+  }
   GbParams gp;
   gp.eps = m.eps;
   gp.g_T = p_.g_T;
   gp.vapour_max = p_.gb_vapour_max;
-  PetscCall(gb_contacts(g, U, jump_, table_, gp, &all));
   const double l0 = m.l0();
   std::vector<double> deficit(all.size(), 0.0);  // D_b = χ(μ̂_b + p_ext − μ̄_b)
   for (size_t q = 0; q < all.size(); ++q) {
     Contact& c = all[q];
-    const double wsum = w_g[c.a] + w_g[c.b];
-    const double mh = (!p_.mu_hat_global && wsum > 0) ? (mu_g[c.a] + mu_g[c.b]) / wsum : mu_hat;
+    const double wsum = surf[2 * c.a + 1] + surf[2 * c.b + 1];
+    const double mh = (!p_.mu_hat_global && wsum > 0) ? (surf[2 * c.a] + surf[2 * c.b]) / wsum : mu_hat;
     if (constraint) {
       deficit[q] = m.chi * (mh + p_.p_ext - c.mean);
     } else {
@@ -467,7 +374,6 @@ PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, 
   }
   count_contacts(all);
   rep->contacts = static_cast<PetscInt>(all.size());
-  const size_t N = table_.grains.size();
   for (auto& v : field_.velocity) v = {0, 0, 0};
   pending_jumps_.clear();
   has_pending_ = true;
@@ -492,7 +398,7 @@ PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, 
     for (size_t q = 0; q < N; ++q) components_[q] = table_.grains[q].component;
   }
   if (constraint)
-    PetscCall(calibrate_jumps(g, gp, U, absorbed_fraction(dt, p_.t_r, f_omega), deficit, &all, rep));
+    PetscCall(calibrate_jumps(g, m, gp, Uloc, absorbed_fraction(dt, p_.t_r, f_omega), deficit, &all, rep));
   if (!rep->failure.empty()) PetscFunctionReturn(0);
   std::vector<Vec3> u;
   PetscCall(solve_contacts(g, all, &u, rep));

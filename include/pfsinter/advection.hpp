@@ -59,8 +59,8 @@ struct AdvectionField {
   static constexpr PetscInt kUnknown = -2;
   PetscInt find_owner(PetscInt cell, int s) const;
   mutable std::vector<PetscInt> owner_;         // [cell*K + s]: grain id, -1 none, -2 not yet found
-  std::vector<std::vector<PetscInt>> by_slot_;  // grain ids per slot
   GrainTable table_;                            // barycentres at the time of the map
+  SlotIndex index_;                             // the nearest of the slot's grains, on table_
   Box box_{};
   double dx_ = 1;
   int dim_ = 3;

@@ -38,6 +38,32 @@ std::vector<std::vector<PetscInt>> grains_by_slot(const GrainTable& t, int K);
 // slot never touch, so the nearest one is the one the cell belongs to). -1 if none.
 PetscInt nearest_grain(const GrainTable& t, const std::vector<PetscInt>& in_slot, const Vec3& p);
 
+// "The grain of slot s at point p" (the slot's grain with the nearest barycentre) without a
+// search over all of the slot's grains (O(N/K) per query; 400 grains a slot at 10 245 grains):
+// buckets of edge h list, per slot, the grains whose barycentre is within h of the bucket. The
+// nearest candidate is the nearest of all when it lies within h (a nearer one would be a
+// candidate too); otherwise (far from every grain of the slot) the full search decides.
+class SlotIndex {
+ public:
+  // h: a length a grain's cells lie within of its barycentre (a few radii); any positive h is
+  // exact, the cost is lowest near the grains' size.
+  void build(const GrainTable& t, int K, const Grid& g, double h);
+  // `t` must be the table it was built from (or one with the same grains and barycentres).
+  PetscInt nearest(const GrainTable& t, int s, const Vec3& p) const;
+
+ private:
+  int K_ = 0, dim_ = 3;
+  double h_ = 1;
+  int nb_[3] = {1, 1, 1};
+  std::vector<int> start_;  // [bucket * K + s] .. [+1]: candidates in items_
+  std::vector<PetscInt> items_;
+  std::vector<std::vector<PetscInt>> by_slot_;
+};
+
+// A bucket edge for SlotIndex from the grains' masses: 1.5 equivalent radii of the largest
+// grain plus two cells.
+double slot_index_reach(const GrainTable& t, const Grid& g);
+
 // Recomputes mass and barycentre of every grain from the slot fields of `state`, assigning
 // each cell of slot s to the slot's grain nearest to the previous barycentre. Collective.
 PetscErrorCode grain_table_update(const Grid& g, Vec state, GrainTable* t);

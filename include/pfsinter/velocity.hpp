@@ -19,6 +19,7 @@
 #include "pfsinter/gb_integrals.hpp"
 #include "pfsinter/params.hpp"
 #include "pfsinter/velocity_params.hpp"
+#include "pfsinter/grain_sweep.hpp"
 #include "pfsinter/scene.hpp"
 #include "pfsinter/stencil.hpp"
 
@@ -81,21 +82,17 @@ class GrainMotion {
   const std::vector<PetscInt>& contact_count() const { return ncontacts_; }
 
  private:
-  PetscErrorCode surface_mu(const Grid& g, const ModelParams& m, Vec Uloc, std::vector<double>* mu_g,
-                            std::vector<double>* w_g, double* mu_global);
-  PetscErrorCode advmu_velocities(const Grid& g, const ModelParams& m, Vec Uloc, MotionReport* rep);
-  PetscErrorCode mdi_velocities(const Grid& g, const ModelParams& m, Vec U, Vec Uloc, double dt,
+  void advmu_velocities(const ModelParams& m);
+  PetscErrorCode mdi_velocities(const Grid& g, const ModelParams& m, Vec Uloc, double dt,
                                 MotionReport* rep);
-  // jump_ = scale · μ at every owned cell (from cache_).
-  PetscErrorCode fill_density(const Grid& g, double scale);
   // C u = Δu for the jumps in `all` (method -displacement), replicated u per grain.
   PetscErrorCode solve_contacts(const Grid& g, const std::vector<Contact>& all,
                                 std::vector<Vec3>* u, MotionReport* rep);
   // Constraint form: every boundary's jump a·D_b/R_b along its normal, R_b measured from the
-  // advection of a trial displacement (mdi_absorption.hpp).
-  PetscErrorCode calibrate_jumps(const Grid& g, const GbParams& gp, Vec U, double a,
-                                 const std::vector<double>& deficit, std::vector<Contact>* all,
-                                 MotionReport* rep);
+  // advection of a trial displacement (mdi_absorption.hpp, grain_sweep.hpp: gb_response).
+  PetscErrorCode calibrate_jumps(const Grid& g, const ModelParams& m, const GbParams& gp, Vec Uloc,
+                                 double a, const std::vector<double>& deficit,
+                                 std::vector<Contact>* all, MotionReport* rep);
   void count_contacts(const std::vector<Contact>& all);
 
   MPI_Comm comm_;
@@ -105,9 +102,8 @@ class GrainMotion {
   ContactSolver solver_;
   std::vector<Vec3> total_u_;
   std::vector<PetscInt> ncontacts_;
-  CellCache cache_;
-  DM jump_dm_ = nullptr;  // dof-1 layout of the per-cell jump density ΩΔn
-  Vec jump_ = nullptr;
+  SweepWork sweep_;        // the ring of the grain sweeps (no field-sized buffer)
+  GrainSweepSums sums_;    // of the last update
   bool warned_no_slot_ = false;
   // Normal jumps per boundary of the last accepted update and of the pending one (the
   // oscillation check compares them).

@@ -9,6 +9,7 @@
 #include "pfsinter/model.hpp"
 #include "pfsinter/scene.hpp"
 #include "pfsinter/gb_integrals.hpp"
+#include "pfsinter/grain_sweep.hpp"
 #include "pfsinter/mdi_absorption.hpp"
 #include "pfsinter/rhs.hpp"
 #include "pfsinter/velocity.hpp"
@@ -300,6 +301,75 @@ TEST(Absorption, ResponseAdvectionIsTheRhsAdvection) {
   EXPECT_LT(worst, 1e-10 * scale);
   VecDestroy(&F0);
   VecDestroy(&F1);
+  VecDestroy(&r);
+  DMDestroy(&dm1);
+}
+
+// The one-pass grain sweep gives the integrals of gb_contacts (the reference, cell by cell):
+// V, the GB mean of μ, the jump l0 Σ w μ n̂ / V and the mean normal; and gb_response the GB
+// mean of advection_mu_rate's rate.
+TEST(GrainSweep, EqualsTheReferenceGbIntegralsAndResponse) {
+  PairState st(-0.05);
+  MotionParams mp;
+  mp.model = MotionModel::MDi;
+  GrainMotion motion(PETSC_COMM_WORLD, mp);
+  motion.init(st.g, st.scene, st.U);
+  MotionReport rep;
+  motion.update(st.g, st.m, st.U, st.Ul, 1e-5, &rep);
+  const Grid& g = st.g;
+  DMGlobalToLocal(g.da, st.U, INSERT_VALUES, st.Ul);
+  Box b;
+  grid_box(g, &b);
+  CellCache cc;
+  cc.want_h = true;
+  const PetscScalar* u;
+  VecGetArrayRead(st.Ul, &u);
+  fill_cell_cache(g, b, st.m, u, &cc);
+  VecRestoreArrayRead(st.Ul, &u);
+  DM dm1;
+  Vec mu, r;
+  gb_jump_dm(g, &dm1);
+  DMCreateGlobalVector(dm1, &mu);
+  DMCreateGlobalVector(dm1, &r);
+  PetscScalar* s;
+  VecGetArray(mu, &s);
+  for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
+    for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) s[b.oindex(i, j, 0)] = cc.mu[b.gindex(i, j, 0)];
+  VecRestoreArray(mu, &s);
+  const GbParams gp{st.m.eps, 0.14};
+  std::vector<Contact> ref;
+  gb_contacts(g, st.U, mu, motion.table(), gp, &ref);
+  GrainSweepSpec spec;
+  spec.gb = true;
+  spec.gbp = gp;
+  const AdvectionField& adv0 = motion.field();
+  const OwnerFn owner = [&](PetscInt c, int sl, const Vec3&) { return adv0.owner_of(c, sl); };
+  SweepWork w;
+  GrainSweepSums sums;
+  ASSERT_EQ(grain_sweep(g, st.m, st.Ul, &w, owner, motion.table().grains.size(), spec, &sums), 0);
+  ASSERT_EQ(ref.size(), 1u);
+  ASSERT_EQ(sums.contacts.size(), 1u);
+  const Contact &a = ref[0], &c = sums.contacts[0];
+  EXPECT_EQ(a.a, c.a);
+  EXPECT_EQ(a.b, c.b);
+  EXPECT_NEAR(c.V, a.V, 1e-12 * a.V);
+  EXPECT_NEAR(c.mean, a.mean, 1e-12 * std::fabs(a.mean));
+  for (int d = 0; d < 3; ++d) {
+    EXPECT_NEAR(c.du[d], a.du[d], 1e-12 * (std::fabs(a.du[0]) + std::fabs(a.du[1])));
+    EXPECT_NEAR(c.nbar[d], a.nbar[d], 1e-12 * (std::fabs(a.nbar[0]) + std::fabs(a.nbar[1])));
+  }
+  // The response to trial velocities (approach and shear).
+  AdvectionField adv = motion.field();
+  adv.velocity = {{3.0, 0.5, 0}, {-2.0, 0.25, 0}};
+  advection_mu_rate(g, cc, adv, r);
+  std::vector<Contact> rref;
+  gb_contacts(g, st.U, r, motion.table(), gp, &rref);
+  std::vector<double> resp;
+  ASSERT_EQ(gb_response(g, st.m, st.Ul, &w, adv, gp, sums.contacts, &resp), 0);
+  ASSERT_EQ(resp.size(), 1u);
+  EXPECT_GT(std::fabs(rref[0].mean), 1e-3);
+  EXPECT_NEAR(resp[0], rref[0].mean, 1e-10 * std::fabs(rref[0].mean));
+  VecDestroy(&mu);
   VecDestroy(&r);
   DMDestroy(&dm1);
 }

@@ -1,0 +1,50 @@
+// What the velocity models need from the fields per grain and per grain boundary, in one pass
+// over the owned cells with the sweep's ring (sweep.hpp): surface sums for μ̂, the GB
+// integrals, ADV-μ's force sums; and, for MDi's constraint form, the GB response to trial
+// velocities in a second pass over the GB cells only.
+//
+// A cell's phase in slot s belongs to the grain `owner(c, s, x)` says (the slot's grain with the
+// nearest barycentre, found by a SlotIndex or the advection's cached map). The sums are those
+// of GrainMotion's former surface_mu and advmu_velocities and of gb_contacts, cell for cell.
+#pragma once
+#include <functional>
+#include <vector>
+#include <vector>
+
+#include "pfsinter/advection.hpp"
+#include "pfsinter/contacts.hpp"
+#include "pfsinter/gb_integrals.hpp"
+#include "pfsinter/sweep.hpp"
+
+namespace pfs {
+
+using OwnerFn = std::function<PetscInt(PetscInt cell, int slot, const Vec3& x)>;
+
+struct GrainSweepSpec {
+  bool surface = false;  // Σ w μ and Σ w per grain and globally, w = 4φ_Vφ_s (surface_weight)
+  bool surface_truncated = false;  // w = 0 where φ_Vφ_s < g_T (-mu_hat_region gT)
+  bool gb = false;       // GB pairs: V, Σ w μ, Σ w μ n̂, Σ w n̂ (w = 4φ_aφ_b ≥ 4 g_T)
+  bool advmu = false;    // ADV-μ: Σ μ (∇φ_g − ∇φ_β) dV and Σ (∇φ_g − ∇φ_β) dV per grain
+  GbParams gbp;          // g_T, ε, the vapour bound of a GB cell
+};
+
+struct GrainSweepSums {
+  std::vector<double> surface;   // [2 g]: Σ w μ, [2 g + 1]: Σ w; [2N], [2N + 1]: all grains
+  std::vector<double> advmu;     // [6 g + d]: Σ μ Δ∇_d dV, [6 g + 3 + d]: Σ Δ∇_d dV
+  std::vector<Contact> contacts; // sorted by (a, b): V, A, area, nbar; du = l0 Σ w μ n̂ / V and
+                                 // mean = Σ w μ / V (μ as the density: scale for another)
+};
+
+// One pass. All sums are global (reduced over ranks; the same on every rank). Collective.
+PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepWork* w,
+                           const OwnerFn& owner, size_t n_grains, const GrainSweepSpec& spec,
+                           GrainSweepSums* out);
+
+// For each contact of `contacts` (sorted, as grain_sweep made them): the GB-weighted mean of
+// χ ∂μ/∂t from the advection alone with the velocities of `adv` (advection_mu_rate at the GB
+// cells). Collective.
+PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepWork* w,
+                           const AdvectionField& adv, const GbParams& gbp,
+                           const std::vector<Contact>& contacts, std::vector<double>* mean);
+
+}  // namespace pfs
