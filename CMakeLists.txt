@@ -74,5 +74,7 @@ include(cmake/contacts.cmake OPTIONAL)
 # User tooling (options reference generator, ...) and the 3D packing work.
 include(cmake/tools.cmake OPTIONAL)
 include(cmake/packing.cmake OPTIONAL)
+# The packing generator pfsinter-pack and its tests.
+include(cmake/pack.cmake OPTIONAL)
 
 add_subdirectory(tests)
