@@ -106,8 +106,8 @@ std::vector<double> draw_radii(PetscInt n, double mean, double cv, unsigned long
   return r;
 }
 
-PetscInt relax_overlaps(std::vector<Vec3>* xp, const std::vector<double>& r, double L,
-                        double tol, PetscInt max_iterations) {
+RelaxResult relax_overlaps(std::vector<Vec3>* xp, const std::vector<double>& r, double L,
+                           double tol, PetscInt max_iterations) {
   std::vector<Vec3>& x = *xp;
   const size_t n = x.size();
   // Unit stiffness and mass, lengths in mean radii: FIRE's usual constants (Bitzek et al.,
@@ -135,18 +135,14 @@ PetscInt relax_overlaps(std::vector<Vec3>* xp, const std::vector<double>& r, dou
       const Vec3 u = dist > 0.0 ? Vec3{d[0] / dist, d[1] / dist, d[2] / dist} : Vec3{1, 0, 0};
       for (int k = 0; k < 3; ++k) f[j][k] += overlap * u[k], f[i][k] -= overlap * u[k];
     }
-    if (worst <= tol) return it;
+    if (worst <= tol) return {it, worst, false};
     double power = 0.0, fnorm2 = 0.0, vnorm2 = 0.0, fmax2 = 0.0;
     for (size_t i = 0; i < n; ++i) {
       power += dot(f[i], v[i]), fnorm2 += dot(f[i], f[i]), vnorm2 += dot(v[i], v[i]);
       fmax2 = std::max(fmax2, dot(f[i], f[i]));
     }
     // A force-balanced state that still overlaps is jammed: no overlap-free state near it.
-    if (std::sqrt(fmax2) < 1e-6 * worst)
-      throw InputError("the spheres jam before -fraction is reached (largest overlap " +
-                       fmt(100.0 * worst) +
-                       " % left in balance): random packings of equal spheres jam near 0.64; "
-                       "ask for less, or a wider size distribution (-cv)");
+    if (std::sqrt(fmax2) < 1e-6 * worst) return {it, worst, true};
     if (power > 0.0) {
       const double mix = alpha * std::sqrt(vnorm2 / fnorm2);
       for (size_t i = 0; i < n; ++i)
@@ -241,11 +237,24 @@ Packing generate_packing(const PackSpec& s, PackReport* rep) {
   double volume = 0.0;
   for (double v : r) volume += ball_volume(v);
   const double grown = cube_root(volume / s.fraction) * (1.0 + eta);  // step 1's cube
+  // Near 0.64 a small packing may jam, depending on its start (the jamming fraction of N
+  // spheres scatters by ~N^-1/2): new random centres, from the same stream, up to
+  // kPackAttempts times.
   std::mt19937_64 rng(s.seed);
   std::vector<Vec3> x(r.size());
-  for (auto& p : x)
-    for (auto& c : p) c = grown * uniform01(rng);
-  rep->iterations = relax_overlaps(&x, r, grown, 1e-9, s.max_iterations);
+  RelaxResult relaxed;
+  for (rep->attempts = 1;; rep->attempts++) {
+    for (auto& p : x)
+      for (auto& c : p) c = grown * uniform01(rng);
+    relaxed = relax_overlaps(&x, r, grown, 1e-9, s.max_iterations);
+    rep->iterations += relaxed.iterations;
+    if (!relaxed.jammed) break;
+    if (rep->attempts == kPackAttempts)
+      throw InputError("-fraction " + fmt(s.fraction) + " is above jamming: " +
+                       std::to_string(kPackAttempts) + " random starts jammed (largest overlap " +
+                       fmt(100.0 * relaxed.max_overlap) + " % in balance); random packings of " +
+                       "equal spheres jam near 0.64 (small ones sooner): ask for less, or -cv");
+  }
 
   // Steps 2 and 3 in file units: the cube cut out at the origin, contracted, scaled.
   const double box = grown / (1.0 + eta);

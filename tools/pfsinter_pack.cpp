@@ -63,14 +63,14 @@ std::string provenance(const PackSpec& s) {
 
 void report(const PackReport& r, const PackSpec& s, double seconds, const std::string& out) {
   std::printf("%s: %" PetscInt_FMT " spheres, mean radius %g, cv %g, seed %llu\n"
-                  "relaxed: %" PetscInt_FMT " FIRE iterations; joined: %" PetscInt_FMT
+                  "relaxed: %" PetscInt_FMT " FIRE iterations (%d random starts); joined: %" PetscInt_FMT
               " components moved (longest move %.3g mean radii)\n"
               "fraction %.4f in the central sphere of radius %.4g (%" PetscInt_FMT
               " centres); bulk %.4f in the %.4g cube; bounding box %.4f\n"
               "coordination %.3f in the central sphere, %.3f over all spheres (%" PetscInt_FMT
               " contacts); largest overlap %.3f %% of the pair's mean radius; 1 component\n"
               "wrote %s (%.2f s)\n",
-              kProgram, s.n, s.radius, s.cv, s.seed, r.iterations, r.moves, r.largest_move,
+              kProgram, s.n, s.radius, s.cv, s.seed, r.iterations, r.attempts, r.moves, r.largest_move,
               r.fraction_core, r.core_radius, r.core_spheres, r.fraction_bulk, r.box,
               r.fraction_bbox, r.coordination_core, r.coordination_all, r.contacts,
               100.0 * r.max_overlap, out.c_str(), seconds);

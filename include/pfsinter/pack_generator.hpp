@@ -32,6 +32,8 @@ namespace pfs {
 constexpr double kPackContraction = 0.005;
 // What every output pair obeys: (r_i + r_j − d)/((r_i + r_j)/2) ≤ this.
 constexpr double kPackMaxOverlap = 0.01;
+// Random starts tried before a jammed fraction is an error.
+constexpr int kPackAttempts = 10;
 
 struct PackSpec {
   PetscInt n = 0;                // spheres
@@ -53,7 +55,8 @@ struct PackReport {
   PetscInt contacts = 0;
   PetscInt core_spheres = 0;
   double max_overlap = 0.0;      // largest (r_i + r_j − d)/((r_i + r_j)/2)
-  PetscInt iterations = 0;       // FIRE iterations of step 1
+  PetscInt iterations = 0;       // FIRE iterations of step 1, all attempts
+  int attempts = 0;              // random starts (more than one where one jammed)
   PetscInt moves = 0;            // components moved in step 3
   double largest_move = 0.0;     // longest such move, in mean radii
 };
@@ -63,12 +66,17 @@ struct PackReport {
 std::vector<double> draw_radii(PetscInt n, double mean, double cv, unsigned long long seed);
 
 // Step 1: FIRE minimisation of ½ Σ (r_i + r_j − d_ij)₊² over the centres in the periodic cube
-// [0, box)³ (minimum image) until no pair overlaps by more than tol·(r_i + r_j). Returns the
-// iterations; throws InputError when the spheres jam (forces balance with overlaps left:
-// the fraction is above what a random packing of these radii reaches) or do not converge
+// [0, box)³ (minimum image) until no pair overlaps by more than tol·(r_i + r_j), or until the
+// spheres jam (the forces balance, to 1e-6 of the largest overlap, with overlaps left: the
+// fraction is above what this random start reaches). Throws InputError when neither happens
 // within max_iterations.
-PetscInt relax_overlaps(std::vector<Vec3>* x, const std::vector<double>& r, double box,
-                        double tol, PetscInt max_iterations);
+struct RelaxResult {
+  PetscInt iterations = 0;
+  double max_overlap = 0.0;  // largest (r_i + r_j − d)/(r_i + r_j) at the end
+  bool jammed = false;
+};
+RelaxResult relax_overlaps(std::vector<Vec3>* x, const std::vector<double>& r, double box,
+                           double tol, PetscInt max_iterations);
 
 // Step 3: while the contact graph (centre distance ≤ r_i + r_j) has more than one component,
 // moves the smallest one (ties: lowest sphere id) rigidly along the line to the nearest

@@ -138,7 +138,7 @@ bad = [
     (["-n", 50, "-fraction", 0.75], "-fraction"),
     (["-n", 50, "-fraction", 0], "-fraction"),
     (["-n", 50, "-fraction", -0.3], "-fraction"),
-    (["-n", 60, "-fraction", 0.72], "-fraction"),  # jams: above random close packing
+    (["-n", 200, "-fraction", 0.72], "-fraction"),  # jams: above random close packing
     (["-n", 50, "-cv", -0.1], "-cv"),
     (["-n", 50, "-radius", 0], "-radius"),
     (["-n", 50, "-fractoin", 0.6], "-fractoin"),

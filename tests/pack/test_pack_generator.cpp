@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <set>
 
 #include "pfsinter/options.hpp"
@@ -96,7 +97,9 @@ TEST(PackRelax, SeparatesOverlapsInThePeriodicCube) {
   // Two spheres half overlapping, and a pair overlapping across the periodic boundary.
   std::vector<Vec3> x = {{5, 5, 5}, {6, 5, 5}, {0.2, 2, 2}, {9.5, 2, 2}};
   const std::vector<double> r = {1.0, 1.0, 1.0, 1.0};
-  relax_overlaps(&x, r, 10.0, 1e-9, 100000);
+  const RelaxResult res = relax_overlaps(&x, r, 10.0, 1e-9, 100000);
+  EXPECT_FALSE(res.jammed);
+  EXPECT_LE(res.max_overlap, 1e-9);
   auto gap = [&](int i, int j) {
     double d2 = 0;
     for (int k = 0; k < 3; ++k) {
@@ -110,13 +113,36 @@ TEST(PackRelax, SeparatesOverlapsInThePeriodicCube) {
   EXPECT_GE(gap(2, 3), -2e-9);
 }
 
-TEST(PackRelax, ThrowsWhenTheSpheresJam) {
-  // Equal spheres at 0.72 (above random close packing, 0.64): a balanced state with overlaps.
+TEST(PackRelax, ReportsJamming) {
+  // 200 equal spheres at 0.72 (above random close packing, 0.64): a balanced state with
+  // overlaps, from every start; generate_packing gives up after kPackAttempts. (In a cube a
+  // few diameters wide, 60 spheres, a start can order instead: not a random packing.)
+  std::mt19937_64 g(1);
+  const double L = std::cbrt(200 * ball(1.0) / 0.72);
+  std::vector<Vec3> x(200);
+  for (auto& p : x)
+    for (auto& c : p) c = L * static_cast<double>(g() >> 11) * 0x1.0p-53;
+  const RelaxResult res = relax_overlaps(&x, std::vector<double>(200, 1.0), L, 1e-9, 1000000);
+  EXPECT_TRUE(res.jammed);
+  EXPECT_GT(res.max_overlap, 1e-3);
   PackSpec s;
-  s.n = 60;
+  s.n = 200;
   s.fraction = 0.72;
   PackReport r;
   EXPECT_THROW(generate_packing(s, &r), InputError);
+}
+
+TEST(PackRelax, RetriesAStartThatJams) {
+  // 100 equal spheres at 0.64 jam from half of the random starts (seed 1's first among them).
+  PackSpec s;
+  s.n = 100;
+  s.fraction = 0.64;
+  s.seed = 1;
+  PackReport r;
+  const Packing p = generate_packing(s, &r);
+  EXPECT_GT(r.attempts, 1);
+  EXPECT_EQ(component_count(p), 1);
+  EXPECT_LE(largest_overlap(p, geometric_contacts(p)), kPackMaxOverlap);
 }
 
 TEST(PackRadii, EqualOrLognormalWithTheMeanKept) {
