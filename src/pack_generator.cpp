@@ -117,6 +117,12 @@ RelaxResult relax_overlaps(std::vector<Vec3>* xp, const std::vector<double>& r, 
   auto pairs = near_pairs(x, r, L, skin);
   double dt = dt0, alpha = alpha0;
   PetscInt uphill_free = 0;
+  // Jammed: the energy has not halved in kStall iterations (unjammed, it halves in ~1 000
+  // even at 0.642), or the forces balance with overlaps left. The energy, not the largest
+  // overlap: one pair's overlap jitters with FIRE's restarts.
+  const PetscInt kStall = 5000;
+  double energy_ref = std::numeric_limits<double>::infinity();
+  PetscInt it_ref = 0;
   for (PetscInt it = 0; it < max_iterations; ++it) {
     double moved2 = 0.0;
     for (size_t i = 0; i < n; ++i) {
@@ -126,22 +132,23 @@ RelaxResult relax_overlaps(std::vector<Vec3>* xp, const std::vector<double>& r, 
     if (4.0 * moved2 > skin * skin) pairs = near_pairs(x, r, L, skin), x_list = x;
     // Forces of ½ Σ δ², δ = r_i + r_j − d; the largest overlap relative to r_i + r_j.
     std::fill(f.begin(), f.end(), Vec3{0, 0, 0});
-    double worst = 0.0;
+    double worst = 0.0, energy = 0.0;
     for (const auto& [i, j] : pairs) {
       const Vec3 d = min_image(x[i], x[j], L);
       const double dist = std::sqrt(dot(d, d)), sum = r[i] + r[j], overlap = sum - dist;
       if (overlap <= 0.0) continue;
-      worst = std::max(worst, overlap / sum);
+      worst = std::max(worst, overlap / sum), energy += 0.5 * overlap * overlap;
       const Vec3 u = dist > 0.0 ? Vec3{d[0] / dist, d[1] / dist, d[2] / dist} : Vec3{1, 0, 0};
       for (int k = 0; k < 3; ++k) f[j][k] += overlap * u[k], f[i][k] -= overlap * u[k];
     }
     if (worst <= tol) return {it, worst, false};
+    if (energy < 0.5 * energy_ref) energy_ref = energy, it_ref = it;
+    if (it - it_ref > kStall) return {it, worst, true};
     double power = 0.0, fnorm2 = 0.0, vnorm2 = 0.0, fmax2 = 0.0;
     for (size_t i = 0; i < n; ++i) {
       power += dot(f[i], v[i]), fnorm2 += dot(f[i], f[i]), vnorm2 += dot(v[i], v[i]);
       fmax2 = std::max(fmax2, dot(f[i], f[i]));
     }
-    // A force-balanced state that still overlaps is jammed: no overlap-free state near it.
     if (std::sqrt(fmax2) < 1e-6 * worst) return {it, worst, true};
     if (power > 0.0) {
       const double mix = alpha * std::sqrt(vnorm2 / fnorm2);
@@ -237,9 +244,9 @@ Packing generate_packing(const PackSpec& s, PackReport* rep) {
   double volume = 0.0;
   for (double v : r) volume += ball_volume(v);
   const double grown = cube_root(volume / s.fraction) * (1.0 + eta);  // step 1's cube
-  // Near 0.64 a small packing may jam, depending on its start (the jamming fraction of N
-  // spheres scatters by ~N^-1/2): new random centres, from the same stream, up to
-  // kPackAttempts times.
+  // Near 0.64 a packing may jam, depending on its start: new random centres, from the same
+  // stream. Small packings get more tries: their jamming fraction scatters more (~N^-1/2).
+  const int attempts = s.n <= 1000 ? kPackAttempts : kPackAttemptsLarge;
   std::mt19937_64 rng(s.seed);
   std::vector<Vec3> x(r.size());
   RelaxResult relaxed;
@@ -249,11 +256,11 @@ Packing generate_packing(const PackSpec& s, PackReport* rep) {
     relaxed = relax_overlaps(&x, r, grown, 1e-9, s.max_iterations);
     rep->iterations += relaxed.iterations;
     if (!relaxed.jammed) break;
-    if (rep->attempts == kPackAttempts)
-      throw InputError("-fraction " + fmt(s.fraction) + " is above jamming: " +
-                       std::to_string(kPackAttempts) + " random starts jammed (largest overlap " +
-                       fmt(100.0 * relaxed.max_overlap) + " % in balance); random packings of " +
-                       "equal spheres jam near 0.64 (small ones sooner): ask for less, or -cv");
+    if (rep->attempts == attempts)
+      throw InputError("-fraction " + fmt(s.fraction) + " is above jamming for these radii: " +
+                       std::to_string(attempts) + " random starts jammed (largest overlap left " +
+                       fmt(100.0 * relaxed.max_overlap) + " %); equal spheres jam near 0.64, " +
+                       "wider size distributions (-cv) a little higher: ask for less");
   }
 
   // Steps 2 and 3 in file units: the cube cut out at the origin, contracted, scaled.

@@ -6,8 +6,9 @@
 //     φ/(1+η)³; their overlaps relaxed to zero by FIRE minimisation of a harmonic overlap
 //     energy (the "infinite-temperature quench" that makes random close packings). Below
 //     jamming (≈ 0.64 for equal spheres) the minimiser stops on the first overlap-free state,
-//     in which most spheres touch their neighbours up to a gap of ~1e-9: a random packing
-//     whose touching pairs sit at contact.
+//     and there the pairs that were pushed apart sit at contact: about six per sphere at
+//     0.62 within a small fraction of a percent of a radius. A start that jams is retried
+//     from new random centres.
 //  2. Every centre is scaled by 1/(1+η): the cube shrinks to the target fraction φ, and the
 //     pairs that touched overlap by η(r_i + r_j)/(1+η). η = 0.005: at most 1 % of the pair's
 //     mean radius.
@@ -32,8 +33,9 @@ namespace pfs {
 constexpr double kPackContraction = 0.005;
 // What every output pair obeys: (r_i + r_j − d)/((r_i + r_j)/2) ≤ this.
 constexpr double kPackMaxOverlap = 0.01;
-// Random starts tried before a jammed fraction is an error.
+// Random starts tried before a jammed fraction is an error (more than 1 000 spheres: fewer).
 constexpr int kPackAttempts = 10;
+constexpr int kPackAttemptsLarge = 3;
 
 struct PackSpec {
   PetscInt n = 0;                // spheres
@@ -67,9 +69,9 @@ std::vector<double> draw_radii(PetscInt n, double mean, double cv, unsigned long
 
 // Step 1: FIRE minimisation of ½ Σ (r_i + r_j − d_ij)₊² over the centres in the periodic cube
 // [0, box)³ (minimum image) until no pair overlaps by more than tol·(r_i + r_j), or until the
-// spheres jam (the forces balance, to 1e-6 of the largest overlap, with overlaps left: the
-// fraction is above what this random start reaches). Throws InputError when neither happens
-// within max_iterations.
+// spheres jam (the energy stalls: not halved in 5 000 iterations, or the forces balance with
+// overlaps left; the fraction is above what this random start reaches). Throws InputError
+// when neither happens within max_iterations.
 struct RelaxResult {
   PetscInt iterations = 0;
   double max_overlap = 0.0;  // largest (r_i + r_j − d)/(r_i + r_j) at the end
