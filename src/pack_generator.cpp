@@ -111,14 +111,14 @@ RelaxResult relax_overlaps(std::vector<Vec3>* xp, const std::vector<double>& r, 
   std::vector<Vec3>& x = *xp;
   const size_t n = x.size();
   // Unit stiffness and mass, lengths in mean radii: FIRE's usual constants (Bitzek et al.,
-  // PRL 97, 170201, 2006), the step a tenth of the contact's period.
+  // PRL 97, 170201, 2006); the largest step a ninth of a contact's period 2π/√2.
   const double dt0 = 0.05, dt_max = 0.5, alpha0 = 0.1, skin = 0.3;
   std::vector<Vec3> v(n, Vec3{0, 0, 0}), f(n), x_list = x;
   auto pairs = near_pairs(x, r, L, skin);
   double dt = dt0, alpha = alpha0;
   PetscInt uphill_free = 0;
-  // Jammed: the energy has not halved in kStall iterations (unjammed, it halves in ~1 000
-  // even at 0.642), or the forces balance with overlaps left. The energy, not the largest
+  // Jammed: the energy has not halved in kStall iterations (unjammed, it halves within
+  // ~1 500 even at 0.642), or the forces balance with overlaps left. The energy, not the largest
   // overlap: one pair's overlap jitters with FIRE's restarts.
   const PetscInt kStall = 5000;
   double energy_ref = std::numeric_limits<double>::infinity();
