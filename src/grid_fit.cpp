@@ -12,28 +12,28 @@ namespace pfs {
 
 namespace {
 
-// Peak RSS per cell = a + b·dof [bytes], the difference of 3D runs of 0.73e6 and 1.73e6 cells
-// at dof 9 and 28 (-scene grid, -ts_max_steps 1, /usr/bin/time -v; 2026-12-16): the state,
-// the ghosted copy, the TS's work vectors, the cell cache, the IMEX Jacobian. Default variant
-// of each type (rk 3bs, ssp rks2, arkimex 3); rk types with more stages need more.
+// Peak RSS per cell = a + b·dof [bytes], from 3D runs of 0.51e6 and 1.73e6 cells at dof 3, 9
+// and 28 (-scene grid, -ts_max_steps 1, /usr/bin/time -v; 2026-12-16, after the fused step):
+// Euler holds the state and its ghosted copy (16 B per dof) and the sweep's ring; the other
+// types their stages and work vectors; arkimex the Jacobian. Default variant of each type (rk
+// 3bs, ssp rks2, arkimex 3); rk types with more stages need more.
 struct PerCell {
   double a, b;
 };
 
 PerCell scheme_cost(const std::string& ts_type) {
-  if (ts_type == "rk") return {84, 100};
-  if (ts_type == "ssp") return {84, 52};
-  if (ts_type == "arkimex") return {392, 252};
-  return {84, 44};  // euler
+  if (ts_type == "rk") return {68, 88};
+  if (ts_type == "ssp") return {68, 40};
+  if (ts_type == "arkimex") return {412, 247};
+  return {68, 16};  // euler (fused)
 }
 
 PerCell motion_cost(const std::string& motion) {
-  if (motion == "mdi") return {44, 24};   // GB jump field, contact caches
   if (motion == "do") return {0, 0};
-  return {16, 16};                        // advmu, imposed: the advected h per slot
+  return {0, 4};  // advmu, mdi, imposed: the owner of every (ghosted cell, slot)
 }
 
-constexpr double kOutputPerDof = 12;      // field output: the 1-dof copy and HDF5's buffers
+constexpr double kOutputPerDof = 3.5;     // field output: the 1-dof copy and HDF5's buffers
 constexpr double kFixedPerRank = 50e6;    // PETSc, MPI, HDF5 and the program (measured 43 MB)
 
 }  // namespace

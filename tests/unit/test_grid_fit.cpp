@@ -34,16 +34,16 @@ TEST(GridFit, EstimateFollowsTheMeasuredPeak) {
     double peak_kb;
   };
   const Case cases[] = {
-      {64000, 3, "euler", "do", false, 57736},          // 40^3, two particles
-      {512000, 3, "arkimex", "do", false, 628544},      // 80^3
-      {1728000, 9, "euler", "do", false, 852188},       // 120^3, grid_n 2
-      {1728000, 9, "rk", "do", false, 1702656},
-      {1728000, 9, "arkimex", "do", false, 4535908},
-      {1728000, 9, "euler", "mdi", false, 1291280},
-      {1728000, 9, "euler", "do", true, 1038144},
-      {1728000, 28, "euler", "do", false, 2262844},     // grid_n 3
-      {1728000, 28, "ssp", "do", false, 2640872},
-      {1728000, 28, "euler", "advmu", false, 3045828},
+      {64000, 3, "euler", "do", false, 52040},          // 40^3, two particles
+      {512000, 3, "arkimex", "do", false, 625424},      // 80^3
+      {1728000, 9, "euler", "do", false, 407360},       // 120^3, grid_n 2
+      {1728000, 9, "rk", "do", false, 1500868},
+      {1728000, 9, "arkimex", "do", false, 4496200},
+      {1728000, 9, "euler", "mdi", false, 461748},
+      {1728000, 9, "euler", "do", true, 458604},
+      {1728000, 28, "euler", "do", false, 920320},      // grid_n 3
+      {1728000, 28, "ssp", "do", false, 2054328},
+      {1728000, 28, "euler", "advmu", false, 1102668},
   };
   for (const Case& c : cases) {
     RunShape r;
