@@ -6,7 +6,9 @@
 # steps (default 10) on 1 and 2 ranks. Per run: ns per cell and step for the field sweeps, the
 # grain velocities and the whole step (wall time less output), peak memory per cell and in units
 # of one state vector 8(K+1) bytes per cell (the program's own peak line; the code before it
-# had none: /usr/bin/time's largest process times the ranks). Nothing else should run.
+# had none: /usr/bin/time's largest process times the ranks). AFTER_EXTRA="-absorption
+# relaxation" adds options to BUILD's runs only (the code before knew only the paper's form).
+# Nothing else should run on the machine.
 set -eu
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
@@ -17,10 +19,11 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 mpi="mpirun --oversubscribe"
 echo "== machine: $(uname -m), $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), $(nproc) cores"
 for np in 1 2; do $mpi -n $np "$build/pfsinter-bench" stream | sed "s/^/ranks=$np /"; done
-one() {  # build label ranks
-  /usr/bin/time -v $mpi -n "$3" "$1/pfsinter" -scene packing -packing "$packing" -radius 8 -model mdi \
-      -ts_max_steps "$steps" -monitor_interval 100000 -allow_unused_options true 2>&1 |
-    awk -v label="$2" -v np="$3" -v steps="$steps" '
+one() {  # build label ranks [extra options]
+  b=$1 label=$2 np=$3; shift 3
+  /usr/bin/time -v $mpi -n "$np" "$b/pfsinter" -scene packing -packing "$packing" -radius 8 -model mdi \
+      -ts_max_steps "$steps" -monitor_interval 100000 "$@" 2>&1 |
+    awk -v label="$label" -v np="$np" -v steps="$steps" '
       /3D grid/ { split($0, a, "grid "); split(a[2], g, " "); cells = g[1] * g[3] * g[5];
                   match($0, /[0-9]+ slots/); K = substr($0, RSTART, RLENGTH) + 0 }
       /pfsinter: wall time/ { wall = $4; fields = $7; vel = $13; out = $(NF - 3) }
@@ -32,6 +35,8 @@ one() {  # build label ranks
                    peak / 1048576, peak / cells, peak / cells / (8 * dof) }'
 }
 for np in 1 2; do
-  one "$build" after "$np"
+  one "$build" after "$np" ${AFTER_EXTRA:-}
   [ -n "$before" ] && one "$before" before "$np"
 done
+echo "== the fused step alone (DO), best of 10"
+"$build/pfsinter-bench" fused "$packing" 10

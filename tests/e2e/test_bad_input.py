@@ -96,10 +96,23 @@ cases = [
     (["-advection", "upwind"], "option -advection has no effect with -model do"),
     (["-test_velocity", "1,0", "-model", "advmu"], "option -model has no effect with -test_velocity"),
 ]
+
+
+def estimate_bytes(n):
+    """The program's own memory estimate for an n^3 grid with output (its start-up line)."""
+    p = common.run(exe, ["-dim", 3, "-nx", n, "-ny", n, "-nz", n, "-ts_max_steps", 0],
+                   f"{scratch}/estimate_{n}")
+    line = next(ln for ln in p.stdout.splitlines() if ln.startswith("pfsinter: memory: about "))
+    value, unit = line.split()[3:5]
+    return float(value) * {"MB": 1e6, "GB": 1e9}[unit]
+
+
 for mem in [ln for ln in open("/proc/meminfo") if ln.startswith("MemAvailable:")]:
-    # A 3D grid whose estimate is twice what is available, if PETSc can still index it.
+    # A 3D grid whose estimate is twice what is available, if PETSc can still index it; the
+    # bytes per cell are the estimate's own (two small grids), so a recalibration keeps the case.
+    per_cell = (estimate_bytes(96) - estimate_bytes(48)) / (96 ** 3 - 48 ** 3)
     avail = float(mem.split()[1]) * 1024
-    cells = 2 * avail / 250.0  # the estimate's bytes per cell, dof 3 with output (grid_fit.cpp)
+    cells = 2 * avail / per_cell
     if 3 * cells < 2 ** 31 - 1:
         n = int(cells ** (1 / 3)) + 1
         cases.append((["-dim", "3", "-nx", str(n), "-ny", str(n), "-nz", str(n)],
