@@ -7,7 +7,8 @@
 # Each run writes OUT_DIR/<n>_<model>/ (timeseries.csv every 25 steps: density, grains,
 # contacts, coordination; grains.csv; fields at the start and the end; a checkpoint every 200
 # steps, so a run can be continued to a later time with -restart) and a .log.
-# python/plot_size_study.py OUT_DIR makes the figures of docs/validation.md.
+# python/plot_size_study.py OUT_DIR makes the figures of docs/validation.md. MDi runs with
+# emission allowed (-absorb_only false, the default before issue 12), as documented there.
 set -eu
 out=${1:?usage: bench/size_study.sh OUT_DIR [T_END] [PFSINTER]}
 t_end=${2:-0.005}
@@ -17,7 +18,7 @@ packs=${PFS_PACKINGS:-$here/data/packings}
 mkdir -p "$out"
 run() {  # n model
   "$exe" -scene packing -packing "$packs/$1particles.cloud" -radius 6 -eps_cells 3 -model "$2" \
-    -ts_max_time "$t_end" -series_interval 25 -output_interval 1000000 -monitor_interval 100 \
+    $([ "$2" = mdi ] && echo -absorb_only false) -ts_max_time "$t_end" -series_interval 25 -output_interval 1000000 -monitor_interval 100 \
     -coord_margin 1 -checkpoint_interval 200 -output "$out/$1_$2" > "$out/$1_$2.log" 2>&1 || echo "run $1 $2 failed (see $out/$1_$2.log)"
 }
 for model in mdi advmu; do

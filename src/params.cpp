@@ -101,8 +101,9 @@ std::vector<OptionSpec> pfsinter_option_table() {
       {"mu_hat", T::Choice, "boundary", 0, 0, "",
        "MDi equilibrium mu: surface mean over the two grains of each boundary, or global",
        {"boundary", "global"}},
-      {"absorb_only", T::Flag, "false", 0, 0, "",
-       "MDi: a boundary whose jump would push its grains apart does not move them"},
+      {"absorb_only", T::Flag, "true", 0, 0, "",
+       "MDi: a boundary whose jump would push its grains apart does not move them (free "
+       "sintering loads no GB in tension); false lets a GB above its mu_hat emit"},
       {"absorption", T::Choice, "constraint", 0, 0, "",
        "MDi absorption per step: each boundary's jump removes min(1, f_Omega (1 - exp(-dt/t_r))) "
        "of its deficit, using its measured response (constraint), or the paper's formula "

@@ -27,7 +27,7 @@ struct MotionParams {
   double p_ext = 0;         // external isotropic pressure, a shift of μ̂
   DisplacementMethod displacement = DisplacementMethod::Lsqr;
   bool mu_hat_global = false;  // MDi: one surface μ̂ for all boundaries (default: per boundary)
-  bool absorb_only = false;    // MDi: a boundary that would emit (push apart) does not move
+  bool absorb_only = true;     // MDi: a boundary that would emit (push apart) does not move
   AbsorptionForm absorption = AbsorptionForm::Constraint;
   double gb_vapour_max = 1;    // MDi and ADV-μ: GB cells count only where φ_V ≤ this (1: all)
   bool mu_hat_truncated = false;  // μ̂ over the surface region φ_Vφ_s ≥ g_T only (default: all cells)

@@ -91,9 +91,9 @@ TEST(VelocitySign, EnrichedBoundaryPushesApartUnlessAbsorbOnly) {
   MotionParams mp;
   mp.model = MotionModel::MDi;
   MotionReport rep;
-  EXPECT_LT(enriched.velocity_difference(mp, &rep)[0], 0.0);
-  mp.absorb_only = true;
-  EXPECT_EQ(enriched.velocity_difference(mp, &rep)[0], 0.0);
+  EXPECT_EQ(enriched.velocity_difference(mp, &rep)[0], 0.0);  // the default: absorb only
+  mp.absorb_only = false;
+  EXPECT_LT(enriched.velocity_difference(mp, &rep)[0], 0.0);  // emission allowed
 }
 
 TEST(VelocitySign, MomentumIsConserved) {
