@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # MDi strain against the time step (issue 12): two particles (R = 10 voxels, the default
 # geometry), t = 0.02, -dt_factor 1, 0.5, 0.25, 0.125, for the constraint form (default) at the
-# paper's Omega and at 5x Omega, and the relaxation form at the paper's Omega (and 5x, which
-# stops: it oscillates). Prints the table (python/convergence_table.py) with the observed order.
+# paper's Omega and at 5x Omega, and the relaxation form at the paper's Omega and at 5x (with
+# the default absorb-only, and with emission allowed, where it oscillates and stops). Prints
+# the table (python/convergence_table.py) with the observed order.
 #   bench/dt_convergence.sh [OUTDIR]   (default out/dt_convergence; ~10 min on 2 cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,6 +24,9 @@ for f in 1 0.5 0.25 0.125; do
   run "constraint_f$f" -dt_factor "$f"
   run "constraint_omega5_f$f" -dt_factor "$f" -omega 6.1e-5
   run "relaxation_f$f" -dt_factor "$f" -absorption relaxation
-  run "relaxation_omega5_f$f" -dt_factor "$f" -absorption relaxation -omega 6.1e-5 || true
+  run "relaxation_omega5_f$f" -dt_factor "$f" -absorption relaxation -omega 6.1e-5
+  run "relaxation_omega5_emission_f$f" -dt_factor "$f" -absorption relaxation -omega 6.1e-5 \
+    -absorb_only false
 done
-/usr/bin/python3 python/convergence_table.py dt "$out" constraint constraint_omega5 relaxation relaxation_omega5
+/usr/bin/python3 python/convergence_table.py dt "$out" constraint constraint_omega5 relaxation \
+  relaxation_omega5 relaxation_omega5_emission

@@ -24,8 +24,12 @@ def end_strain(run):
         if os.path.exists(log):
             line = next((l.strip() for l in open(log) if "error" in l), "")
             m = re.search(r"\(t = ([0-9.e+-]+)\): ([^:;(]*)", line)
+            good = re.search(r"last good state \(t = ([0-9.e+-]+)\)", line)
+            what = re.search(r"error: ([^:;(]*)", line)
             if m:
                 err = f"stopped at t = {float(m.group(1)):.3g}: {m.group(2).strip()}"
+            elif good and what:
+                err = f"stopped at t = {float(good.group(1)):.3g}: {what.group(1).strip()}"
             elif line:
                 err = line[:80]
         return None, err

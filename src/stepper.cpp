@@ -261,7 +261,6 @@ PetscErrorCode pre_step(TS ts) {
   // its own length (a jump computed for the short step moved them a whole step's jump: max
   // speed × Δt/Δt_short).
   const double dt_motion = dt;
-  s->motion_rejection.clear();
   const double left = s->t_end - t;
   if (left <= dt * (1 + 1e-9)) {
     dt = left;
@@ -301,7 +300,6 @@ PetscErrorCode pre_step(TS ts) {
         PetscFunctionReturn(0);
       }
       if (s->motion_report.limit_factor < 1) ++s->limited_steps;
-      s->motion_rejection = s->motion_report.rejection;
       s->time_lsqr += s->motion_report.lsqr_seconds;
       s->time_linear += s->motion_report.linear_seconds;
       s->lsqr_iterations += s->motion_report.lsqr_iterations;
@@ -363,7 +361,12 @@ PetscErrorCode post_step(TS ts) {
   void* ctx;
   PetscCall(TSGetApplicationContext(ts, &ctx));
   auto* s = static_cast<Stepper*>(ctx);
-  if (!s->failure.empty()) PetscFunctionReturn(0);
+  if (!s->failure.empty()) {
+    // A failure found in the pre-step (its state is written there): TSStep resets the
+    // converged reason the pre-step set, so set it again, or the run went on stepping.
+    PetscCall(TSSetConvergedReason(ts, TS_CONVERGED_USER));
+    PetscFunctionReturn(0);
+  }
   Vec U;
   PetscReal t;
   PetscInt step;
@@ -394,7 +397,6 @@ PetscErrorCode post_step(TS ts) {
   std::string what;
   if (s->fused) sweep_problem(s, &what);  // found by the sweep, no pass
   else PetscCall(check_state(s, U, &what));
-  if (what.empty()) what = s->motion_rejection;  // the velocities of the step were not sound
   if (!what.empty()) {
     ++s->rejections;
     ++s->total_rejections;

@@ -494,7 +494,9 @@ PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, 
     for (int d = 0; d < 3; ++d) field_.velocity[q][d] = u[q][d] * rep->limit_factor / dt;
   // The absorption overshoots when a boundary's jump flips sign against the last update's
   // while the limiter holds the step (the answer is then set by -disp_limit), or flips with a
-  // growing size on three updates in a row (it diverges before the limiter is reached).
+  // growing size on three updates in a row (it diverges before the limiter is reached). The
+  // run stops: a smaller step does not help (the saturated jump does not shrink with it), and
+  // retrying let a growing oscillation pass the check on an attempt where it did not grow.
   const double small = 0.01 * p_.disp_limit * g.dx;  // flips of negligible jumps do not count
   for (const auto& c : all) {
     Jump now{normal_jump(c, u) * rep->limit_factor, 0};
@@ -504,15 +506,16 @@ PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, 
     if (flip && std::fabs(now.j) > std::fabs(it->second.j)) now.growing_flips = it->second.growing_flips + 1;
     pending_jumps_[{c.a, c.b}] = now;
     if ((flip && rep->limit_factor < 1) || now.growing_flips >= 3) {
-      if (!rep->rejection.empty()) continue;
+      if (!rep->failure.empty()) continue;
       char buf[320];
       std::snprintf(buf, sizeof buf,
                     "MDi absorption oscillates: the jump across boundary %lld-%lld flipped sign "
-                    "(%+.3g -> %+.3g)%s",
+                    "(%+.3g -> %+.3g)%s (a smaller step does not help; -absorption constraint "
+                    "is well-posed)",
                     static_cast<long long>(c.a), static_cast<long long>(c.b), it->second.j, now.j,
                     rep->limit_factor < 1 ? " while the displacement limit -disp_limit was active"
                                           : ", growing, on three updates in a row");
-      rep->rejection = buf;
+      rep->failure = buf;
     }
   }
   PetscFunctionReturn(0);

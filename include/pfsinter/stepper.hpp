@@ -45,7 +45,6 @@ struct Stepper {
   PetscInt last_output_step = -1;  // last time-series row
   PetscInt last_fields_step = -1;  // last field output
   std::string failure;      // non-empty when a hook stopped the run
-  std::string motion_rejection;  // the velocity update's reason to reject this step attempt
   Diagnostics diag;         // of the last output
   GrainMotion* motion = nullptr;  // grain velocities (DO: none move)
   MotionReport motion_report;     // of the last velocity update

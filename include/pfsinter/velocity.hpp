@@ -47,8 +47,8 @@ struct MotionReport {
   // none (the contact solve could not realise their trial jump; they take the mean).
   double gb_response_min = 0, gb_response_max = 0;
   PetscInt unmeasured = 0;
-  std::string failure;        // non-empty: the run cannot go on (e.g. slot-mates touch)
-  std::string rejection;      // non-empty: reject the step (MDi's absorption oscillates)
+  std::string failure;        // non-empty: the run cannot go on (slot-mates touch, MDi's
+                              // absorption oscillates)
 };
 
 class GrainMotion {

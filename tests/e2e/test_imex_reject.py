@@ -41,7 +41,9 @@ def last_step(out):
 out = f"{scratch}/f2"
 p = common.run(exe, BASE + ["-dt_factor", 2], out, check=False)
 msg = [ln for ln in p.stdout.splitlines() if ln.startswith("pfsinter: error:")]
-stopped = p.returncode == 2 and len(msg) == 1 and "rejected" in msg[0] and "last good state" in msg[0]
+# MDi may stop first: the unstable fields make its jumps oscillate (one line naming it).
+stopped = (p.returncode == 2 and len(msg) == 1 and ("rejected" in msg[0] or "oscillates" in msg[0])
+           and "last good state" in msg[0])
 recovered = p.returncode == 0 and "rejected" in p.stdout
 expect((stopped or recovered) and all_finite(out),
        f"explicit f = 2: {'stopped: ' + msg[0] if stopped else 'recovered' if recovered else 'exit %d' % p.returncode}; output finite")
