@@ -54,8 +54,10 @@ expect(len(summary) == 2 and "GB integrals" in summary[0] and "LSQR" in summary[
 last = [ln for ln in runs["lsqr"][1].splitlines() if ln.startswith("step") and "(end)" in ln]
 expect(len(last) == 1, f"the last progress line is printed once ({len(last)} times)")
 
-# A block chain whose ligaments are too thin for its GBs: the contact that breaks is logged.
+# A block chain whose ligaments are too thin for its GBs, with emission allowed (it pushes the
+# middle grains apart): the contact that breaks is logged.
 p = common.run(exe, ["-scene", "block_chain", "-n_particles", 4, "-pore_radius", 5, "-model", "mdi",
+                     "-absorb_only", "false",
                      "-ts_max_steps", 150, "-series_interval", 10, "-output_interval", 100000,
                      "-monitor_interval", 100000], f"{scratch}/blocks")
 closed = [ln for ln in p.stdout.splitlines() if "contacts closed 1-2" in ln]
