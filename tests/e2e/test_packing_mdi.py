@@ -3,7 +3,10 @@
    along x or the diagonal. (The packing's μ start was 2γ_s/R of -radius while the spheres are
    built with R + neck: supersaturated, the GBs stayed above μ̂ and MDi pushed them apart.)
 2. The 51-grain packing on 1 and 2 ranks: the same density curve (<= 1e-8 relative), and the
-   same label-field grains, contacts and coordination number."""
+   same label-field grains, contacts and coordination number.
+3. Start-up (issue 15): a generated monodisperse 30-grain packing (pfsinter-pack, seed 1) under
+   MDi's defaults for 100 steps at R = 6: the density never falls below its start by more than
+   1e-3 and ends above it, int c drifts <= 1e-10, and 1 and 2 ranks give the same density."""
 import math
 import os
 
@@ -54,4 +57,24 @@ expect(np.all(np.isnan(s["strain"])) and np.all(np.isnan(s["rigid_strain"])),
 expect(s["box_strain"][0] == 0 and np.all(np.isfinite(s["box_strain"])),
        f"packing: box strain reported from 0 ({s['box_strain']})")
 expect(np.all(s["coordination"] > 1) and np.all(s["coordination"] < 14), "coordination within (1, 14)")
+
+pack = os.path.join(os.path.dirname(exe), "pfsinter-pack")
+cloud30 = f"{scratch}/mono30.cloud"
+common.run(pack, ["-n", 30, "-seed", 1, "-output", cloud30])
+start = []
+for n in (1, 2):
+    out = f"{scratch}/mono30_{n}"
+    common.run(exe, ["-scene", "packing", "-packing", cloud30, "-radius", 6, "-model", "mdi",
+                     "-ts_max_steps", 100, "-series_interval", 5, "-output_interval", 1000,
+                     "-monitor_interval", 100000], out, nprocs=n)
+    start.append(Run(out).series)
+d = start[0]["density"]
+dip = d[0] - d.min()
+print("30 grains: density", np.round(d[::4], 6))
+expect(dip <= 1e-3 and d[-1] > d[0], f"30 grains, MDi start-up: density falls by {dip:.1e} at most, "
+       f"{d[0]:.5f} -> {d[-1]:.5f}")
+drift = np.max(np.abs(start[0]["mass_drift"]))
+expect(drift <= 1e-10, f"30 grains: int c drift {drift:.1e}")
+rel = np.max(np.abs(start[0]["density"] - start[1]["density"]) / start[0]["density"])
+expect(len(start[1]["density"]) == len(d) and rel <= 1e-8, f"30 grains: density on 1 and 2 ranks, max rel diff {rel:.1e}")
 common.finish()
