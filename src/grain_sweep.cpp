@@ -267,11 +267,9 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
           }
           const int s = active[q] - 1;
           pc[nc] = uc[s];
-          dphi[nc] = -advective_divergence_of(g, b, st, adv, s, [&](PetscInt cc) { return u[cc * dof + s]; },
-                                              i, j, k);
-          mn += dphi[nc];
-          dcs -= advective_divergence_of(
-              g, b, st, adv, s,
+          double div_phi, div_h;
+          advective_divergence_pair(
+              g, b, st, adv, s, [&](PetscInt cc) { return u[cc * dof + s]; },
               [&](PetscInt cc) {
                 const SweepWork::Derived& dd = w->at(cc);
                 model::Sums sm;
@@ -279,7 +277,10 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
                 sm.s2 = dd.s2;
                 return model::h_from_sums(sm, u[cc * dof + s]);
               },
-              i, j, k);
+              i, j, k, &div_phi, &div_h);
+          dphi[nc] = -div_phi;
+          mn += dphi[nc];
+          dcs -= div_h;
           ++nc;
         }
         if (na >= 2) {

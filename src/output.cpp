@@ -189,16 +189,16 @@ PetscErrorCode Output::write_fields_hdf5(const Grid& g, const ModelParams& m, do
                                          const std::string& tmp) {
   PetscFunctionBeginUser;
   DM da1;
-  Vec f;
+  Vec f[kFieldGroup];
   PetscCall(DMDACreateCompatibleDMDA(g.da, 1, &da1));
-  PetscCall(DMCreateGlobalVector(da1, &f));
+  for (Vec& x : f) PetscCall(DMCreateGlobalVector(da1, &x));
   PetscViewer v;
   PetscCall(PetscViewerHDF5Open(comm_, tmp.c_str(), FILE_MODE_WRITE, &v));
   // The file is closed on every path: an HDF5 file left open after a failed write (disk
   // full) makes MPI_Finalize crash when HDF5 tries to flush it there.
   PetscErrorCode ierr = write_field_datasets(g, m, t, U, f, v);
   const PetscErrorCode close = PetscViewerDestroy(&v);
-  PetscCall(VecDestroy(&f));
+  for (Vec& x : f) PetscCall(VecDestroy(&x));
   PetscCall(DMDestroy(&da1));
   PetscCall(ierr);
   PetscCall(close);
@@ -207,34 +207,45 @@ PetscErrorCode Output::write_fields_hdf5(const Grid& g, const ModelParams& m, do
 }
 
 PetscErrorCode Output::write_field_datasets(const Grid& g, const ModelParams& m, double t, Vec U,
-                                            Vec f, PetscViewer v) {
+                                            Vec f[kFieldGroup], PetscViewer v) {
   PetscFunctionBeginUser;
   const int K = g.K, n = K + 1, dof = g.dof();
   PetscInt nloc;
-  PetscCall(VecGetLocalSize(f, &nloc));
+  PetscCall(VecGetLocalSize(f[0], &nloc));
   std::vector<double> ph(n);
-  for (size_t q = 0; q < field_names_.size(); ++q) {
+  // The K slots, then the vapour, μ and c, kFieldGroup datasets per pass over the state: one
+  // field per pass read every cache line of U for each of K + 3 fields (a frame of the 212
+  // packing spent 0.7 s in these copies).
+  const size_t nf = field_names_.size();
+  for (size_t q0 = 0; q0 < nf; q0 += kFieldGroup) {
+    const size_t nq = std::min<size_t>(kFieldGroup, nf - q0);
+    const bool derived = q0 + nq > static_cast<size_t>(K);
     const PetscScalar* u;
-    PetscScalar* a;
+    PetscScalar* a[kFieldGroup];
     PetscCall(VecGetArrayRead(U, &u));
-    PetscCall(VecGetArray(f, &a));
+    for (size_t r = 0; r < nq; ++r) PetscCall(VecGetArray(f[r], &a[r]));
     for (PetscInt c = 0; c < nloc; ++c) {
       const PetscScalar* uc = u + c * dof;
-      if (q < static_cast<size_t>(K)) {
-        a[c] = uc[g.slot(static_cast<int>(q))];
-        continue;
+      double pv = 0, mu = 0;
+      if (derived) {
+        ph[0] = pv = vapour_fraction(uc, K);
+        for (int s = 0; s < K; ++s) ph[1 + s] = uc[g.slot(s)];
+        mu = model::mu_from_c(m, uc[g.conc()], model::h_solid(ph.data(), n));
       }
-      ph[0] = vapour_fraction(uc, K);
-      for (int s = 0; s < K; ++s) ph[1 + s] = uc[g.slot(s)];
-      if (q == static_cast<size_t>(K)) a[c] = ph[0];
-      else if (q == static_cast<size_t>(K) + 1)
-        a[c] = model::mu_from_c(m, uc[g.conc()], model::h_solid(ph.data(), n));
-      else a[c] = uc[g.conc()];
+      for (size_t r = 0; r < nq; ++r) {
+        const size_t q = q0 + r;
+        a[r][c] = q < static_cast<size_t>(K) ? uc[g.slot(static_cast<int>(q))]
+                  : q == static_cast<size_t>(K)     ? pv
+                  : q == static_cast<size_t>(K) + 1 ? mu
+                                                    : uc[g.conc()];
+      }
     }
     PetscCall(VecRestoreArrayRead(U, &u));
-    PetscCall(VecRestoreArray(f, &a));
-    PetscCall(PetscObjectSetName((PetscObject)f, field_names_[q].c_str()));
-    PetscCall(VecView(f, v));
+    for (size_t r = 0; r < nq; ++r) {
+      PetscCall(VecRestoreArray(f[r], &a[r]));
+      PetscCall(PetscObjectSetName((PetscObject)f[r], field_names_[q0 + r].c_str()));
+      PetscCall(VecView(f[r], v));
+    }
   }
   PetscCall(PetscViewerHDF5WriteAttribute(v, nullptr, "time", PETSC_DOUBLE, &t));
   PetscFunctionReturn(0);

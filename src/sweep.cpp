@@ -200,13 +200,11 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
                   continue;
                 }
                 const int s = list[a] - 1;
-                a_s[a] = advective_divergence_of(
-                    g, b, st, *adv, s, [&](PetscInt cc) { return u[cc * dof + s]; }, i, j, k);
-                mean += a_s[a];
-                ++grains;
-                // The solid moves with its grains: J = Σ h_s v_s (the excess form).
-                dc -= advective_divergence_of(
-                    g, b, st, *adv, s,
+                // The slot's φ, and the solid moving with its grains: J = Σ h_s v_s (the
+                // excess form).
+                double div_h;
+                advective_divergence_pair(
+                    g, b, st, *adv, s, [&](PetscInt cc) { return u[cc * dof + s]; },
                     [&](PetscInt cc) {
                       const SweepWork::Derived& dd = w->ring[w->ring_index(cc)];
                       model::Sums sm;
@@ -214,7 +212,10 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
                       sm.s2 = dd.s2;
                       return model::h_from_sums(sm, u[cc * dof + s]);
                     },
-                    i, j, k);
+                    i, j, k, &a_s[a], &div_h);
+                mean += a_s[a];
+                ++grains;
+                dc -= div_h;
               }
               if (!vapour && grains > 0) mean /= grains;
               else mean = 0;

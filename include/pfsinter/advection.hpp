@@ -103,6 +103,42 @@ double advective_divergence_of(const Grid& g, const Box& b, const Stencil& st,
   return div / g.dx;
 }
 
+// The same for two quantities advected by slot s's velocity (the slot's φ and its share of the
+// solid h_s): the face velocities and upwind sides are found once for both, each result equal
+// to the bit to advective_divergence_of of that quantity alone.
+template <class Q1, class Q2>
+void advective_divergence_pair(const Grid& g, const Box& b, const Stencil& st,
+                               const AdvectionField& a, int s, const Q1& q1, const Q2& q2,
+                               PetscInt i, PetscInt j, PetscInt k, double* div1, double* div2) {
+  const PetscInt c = b.gindex(i, j, k), ijk[3] = {i, j, k};
+  double d1 = 0, d2 = 0;
+  for (int d = 0; d < g.dim; ++d) {
+    const PetscInt e = st.stride(d);
+    for (int side = -1; side <= 1; side += 2) {
+      const PetscInt nb_index = ijk[d] + side;
+      if (nb_index < 0 || nb_index >= g.N[d]) continue;
+      const PetscInt lo = side < 0 ? c - e : c, hi = side < 0 ? c : c + e;
+      const PetscInt lo_idx = side < 0 ? ijk[d] - 1 : ijk[d];
+      const double vf = 0.5 * (a.v(lo, s)[d] + a.v(hi, s)[d]);
+      if (vf == 0.0) continue;
+      double f1, f2;
+      if (vf > 0) {
+        const bool has = lo_idx - 1 >= 0;
+        f1 = face_value(has ? q1(lo - e) : 0.0, q1(lo), q1(hi), has, a.limiter);
+        f2 = face_value(has ? q2(lo - e) : 0.0, q2(lo), q2(hi), has, a.limiter);
+      } else {
+        const bool has = lo_idx + 2 < g.N[d];
+        f1 = face_value(has ? q1(hi + e) : 0.0, q1(hi), q1(lo), has, a.limiter);
+        f2 = face_value(has ? q2(hi + e) : 0.0, q2(hi), q2(lo), has, a.limiter);
+      }
+      d1 += side * vf * f1;
+      d2 += side * vf * f2;
+    }
+  }
+  *div1 = d1 / g.dx;
+  *div2 = d2 / g.dx;
+}
+
 // The same for a quantity stored in a per-cell array (q[c * stride]).
 double advective_divergence(const Grid& g, const Box& b, const Stencil& st,
                             const AdvectionField& a, int s, const double* q, int stride,

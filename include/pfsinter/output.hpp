@@ -73,8 +73,11 @@ class Output {
   PetscErrorCode write_fields(const Grid& g, const ModelParams& m, PetscInt step, double t, Vec U);
   PetscErrorCode write_fields_hdf5(const Grid& g, const ModelParams& m, double t, Vec U,
                                    const std::string& tmp);
-  PetscErrorCode write_field_datasets(const Grid& g, const ModelParams& m, double t, Vec U, Vec f,
-                                      PetscViewer v);
+  // Datasets filled per pass over the state, each a 1-dof vector of 8 B per cell while a frame
+  // is written (4 took the 212 packing's peak from 3.14 to 3.27 state vectors; 2: 3.18).
+  static constexpr int kFieldGroup = 2;
+  PetscErrorCode write_field_datasets(const Grid& g, const ModelParams& m, double t, Vec U,
+                                      Vec f[kFieldGroup], PetscViewer v);
   // timeseries.csv, rewritten with all rows so far.
   void write_series(const SeriesRow& row);
   // grains.csv: one row per grain and output.
