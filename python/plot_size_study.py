@@ -1,12 +1,14 @@
 #!/usr/bin/env python3
-"""The scaled-down size study (bench/size_study.sh): density over time for each packing size
-and velocity model, and the coordination number over density beside German's relation
+"""A size study (bench/size_study.sh, bench/rve_study.sh): density over time for each packing
+size and velocity model, and the coordination number over density beside German's relation
 N_c = 2 + 11 f².
 
-usage: /usr/bin/python3 python/plot_size_study.py OUT_DIR [IMG_DIR]
-OUT_DIR holds runs named <n>_<model> (n grains; model mdi or advmu). Prints one markdown row
-per run: how far it got (steps, time), density at the start and the end, its change, and the
-label-field contacts and coordination at the start and the end.
+usage: /usr/bin/python3 python/plot_size_study.py OUT_DIR [IMG_DIR [PREFIX]]
+OUT_DIR holds runs named <n>_<model> or <n>_r<R>_<model> (n grains, R the radius in voxels;
+model mdi, advmu or do). Prints one markdown row per run: how far it got (steps, time), its
+cells and wall time, density at the start and the end, its change, and the label-field
+contacts and coordination at the start and the end. Figures: IMG_DIR/PREFIX_density.png and
+PREFIX_coordination.png (PREFIX default size_study).
 """
 import glob
 import os
@@ -24,32 +26,51 @@ from pfsinter import read_series  # noqa: E402
 from pfsinter.figures import save  # noqa: E402
 from pfsinter.measures import german_coordination  # noqa: E402
 
-LABEL = {"mdi": "MDi", "advmu": "ADV-μ"}
-STYLE = {"mdi": "-", "advmu": "--"}
+LABEL = {"mdi": "MDi", "advmu": "ADV-μ", "do": "DO"}
+STYLE = {"mdi": "-", "advmu": "--", "do": ":"}
+
+
+def cells_of(log):
+    """Grid cells from a run's log (its '3D grid nx x ny x nz' line), or None."""
+    if not os.path.isfile(log):
+        return None
+    for line in open(log):
+        m = re.search(r"3D grid (\d+) x (\d+) x (\d+)", line)
+        if m:
+            return int(m.group(1)) * int(m.group(2)) * int(m.group(3))
+    return None
 
 
 def runs(out_dir):
-    """{(n, model): series} for every run directory with a time series."""
+    """{(n, R, model): series} for every run directory with a time series (R None: not named)."""
     found = {}
     for d in glob.glob(os.path.join(out_dir, "*_*")):
-        m = re.fullmatch(r"(\d+)_(mdi|advmu)", os.path.basename(d))
+        m = re.fullmatch(r"(\d+)s?(?:_r(\d+))?_(mdi|advmu|do)", os.path.basename(d))
         path = os.path.join(d, "timeseries.csv")
-        if m and os.path.isfile(path):
+        if m and os.path.isdir(d) and os.path.isfile(path):
             s = read_series(path)
             if s and len(s["time"]) > 0:
-                found[(int(m.group(1)), m.group(2))] = s
-    return dict(sorted(found.items()))
+                s["cells"] = cells_of(d + ".log")
+                found[(int(m.group(1)), int(m.group(2)) if m.group(2) else None, m.group(3))] = s
+    return dict(sorted(found.items(), key=lambda kv: (kv[0][1] or 0, kv[0][0], kv[0][2])))
+
+
+def name(n, r, model):
+    return f"{n} grains{f', R = {r}' if r else ''}, {LABEL[model]}"
 
 
 def table(found):
-    print("| grains | model | steps | time reached | density t=0 | density end | change | "
-          "contacts t=0 → end | coordination t=0 → end (inner grains) |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    for (n, model), s in found.items():
+    print("| grains | R | model | cells | steps | time reached | wall [s] | density t=0 | density end | "
+          "change | contacts t=0 → end | coordination t=0 → end (inner grains) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for (n, r, model), s in found.items():
         d0, d1 = s["density"][0], s["density"][-1]
-        print(f"| {n} | {LABEL[model]} | {int(s['step'][-1])} | {s['time'][-1]:.4g} | {d0:.4f} | "
-              f"{d1:.4f} | {d1 - d0:+.4f} | {int(s['contacts'][0])} → {int(s['contacts'][-1])} | "
-              f"{s['coordination'][0]:.2f} → {s['coordination'][-1]:.2f} ({int(s['coord_grains'][-1])}) |")
+        cells = f"{s['cells']:.3g}" if s["cells"] else "?"
+        wall = s["wall_seconds"][-1] if "wall_seconds" in s else float("nan")
+        print(f"| {n} | {r or '?'} | {LABEL[model]} | {cells} | {int(s['step'][-1])} | {s['time'][-1]:.4g} | "
+              f"{wall:.0f} | {d0:.4f} | {d1:.4f} | {d1 - d0:+.4f} | {int(s['contacts'][0])} → "
+              f"{int(s['contacts'][-1])} | {s['coordination'][0]:.2f} → {s['coordination'][-1]:.2f} "
+              f"({int(s['coord_grains'][-1])}) |")
 
 
 def finish(fig, ax, xlabel, ylabel, path):
@@ -60,26 +81,26 @@ def finish(fig, ax, xlabel, ylabel, path):
     save(fig, path)
 
 
-def plot(found, img_dir):
+def plot(found, img_dir, prefix):
     os.makedirs(img_dir, exist_ok=True)
     colours = {}
     fig, ax = plt.subplots(figsize=(6, 4))
-    for (n, model), s in found.items():
-        c = colours.setdefault(n, f"C{len(colours)}")
-        ax.plot(s["time"], s["density"], STYLE[model], color=c, label=f"{n} grains, {LABEL[model]}")
+    for (n, r, model), s in found.items():
+        c = colours.setdefault((n, r), f"C{len(colours)}")
+        ax.plot(s["time"], s["density"], STYLE[model], color=c, label=name(n, r, model))
     finish(fig, ax, "time [t0]", "density (solid volume / bounding box)",
-           os.path.join(img_dir, "size_study_density.png"))
+           os.path.join(img_dir, f"{prefix}_density.png"))
     fig, ax = plt.subplots(figsize=(6, 4))
     dens = []
-    for (n, model), s in found.items():
+    for (n, r, model), s in found.items():
         ok = np.isfinite(s["coordination"])
-        ax.plot(s["density"][ok], s["coordination"][ok], STYLE[model], marker=".", color=colours[n],
-                label=f"{n} grains, {LABEL[model]}")
+        ax.plot(s["density"][ok], s["coordination"][ok], STYLE[model], marker=".", color=colours[(n, r)],
+                label=name(n, r, model))
         dens += list(s["density"])
     if dens:
         f = np.linspace(min(dens) - 0.02, max(max(dens) + 0.02, 0.7), 50)
         ax.plot(f, german_coordination(f), ":", color="k", label="German: 2 + 11 f²")
-    finish(fig, ax, "density f", "coordination number", os.path.join(img_dir, "size_study_coordination.png"))
+    finish(fig, ax, "density f", "coordination number", os.path.join(img_dir, f"{prefix}_coordination.png"))
 
 
 def main():
@@ -87,12 +108,13 @@ def main():
         sys.exit(__doc__)
     out_dir = sys.argv[1]
     img_dir = sys.argv[2] if len(sys.argv) > 2 else out_dir
+    prefix = sys.argv[3] if len(sys.argv) > 3 else "size_study"
     found = runs(out_dir)
     if not found:
-        sys.exit(f"plot_size_study: no runs <n>_<model>/timeseries.csv in {out_dir}")
+        sys.exit(f"plot_size_study: no runs <n>[_r<R>]_<model>/timeseries.csv in {out_dir}")
     table(found)
-    plot(found, img_dir)
-    print(f"figures: {img_dir}/size_study_density.png, {img_dir}/size_study_coordination.png")
+    plot(found, img_dir, prefix)
+    print(f"figures: {img_dir}/{prefix}_density.png, {img_dir}/{prefix}_coordination.png")
 
 
 if __name__ == "__main__":

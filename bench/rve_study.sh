@@ -1,0 +1,61 @@
+#!/bin/sh
+# The RVE study (issue 15): MDi, ADV-mu and DO on generated monodisperse green bodies
+# (pfsinter-pack, seed 1, fraction 0.62) of several sizes, to one end time, for the paper's
+# question: does the density curve stop depending on the packing size, for which model?
+#   bench/rve_study.sh OUT_DIR [quick|full] [BUILD_DIR]
+# quick: 30, 60 and 120 grains at R = 6 voxels to t = 0.003 (T_END), about 15 min on 2 cores.
+# full:  50, 100, 250, 500 and 1 000 grains and data/packings/1037particles.cloud at R = 8, and
+#        50 and 100 grains at R = 12, to t = 0.05 (T_END): days on 2 cores at today's step
+#        cost (docs/validation.md says how far it got).
+# Resumable: a run whose time series reached T_END is skipped, one with a checkpoint continues
+# from it (-restart; a later T_END extends it), any other starts afresh. Runs go two at a time
+# (MDi on one core, ADV-mu then DO on the other); RANKS=n gives each run n MPI ranks instead.
+# Each run writes OUT_DIR/<n>_r<R>_<model>/ (timeseries.csv every 25 steps, grains.csv, fields
+# at the start and the end, a checkpoint every 200 steps) and a .log;
+# /usr/bin/python3 python/plot_size_study.py OUT_DIR IMG_DIR rve_study makes the table and the
+# figures of docs/validation.md.
+set -eu
+out=${1:?usage: bench/rve_study.sh OUT_DIR [quick|full] [BUILD_DIR]}
+mode=${2:-quick}
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=${3:-$here/build}
+ranks=${RANKS:-1}
+case "$mode" in
+  quick) t_end=${T_END:-0.003}; cases="30:6 60:6 120:6" ;;
+  full) t_end=${T_END:-0.05}; cases="50:8 100:8 250:8 500:8 1000:8 1037s:8 50:12 100:12" ;;
+  *) echo "bench/rve_study.sh: mode '$mode' is neither quick nor full" >&2; exit 1 ;;
+esac
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+mkdir -p "$out/packings"
+
+packing() {  # n -> the .cloud file (generated once; "1037s" is the shared DEM packing)
+  case "$1" in
+    *s) echo "$here/data/packings/${1%s}particles.cloud" ;;
+    *) f="$out/packings/mono_$1.cloud"
+       [ -f "$f" ] || "$build/pfsinter-pack" -n "$1" -seed 1 -output "$f" > "$out/packings/mono_$1.log"
+       echo "$f" ;;
+  esac
+}
+
+reached() {  # run dir: true when its last series row is at T_END
+  [ -f "$1/timeseries.csv" ] &&
+    tail -n 1 "$1/timeseries.csv" | awk -F, -v t="$t_end" '$2 + 0 >= t * (1 - 1e-9) { ok = 1 } END { exit !ok }'
+}
+
+run() {  # n R model
+  dir="$out/$1_r$2_$3"
+  if reached "$dir"; then echo "done already: $dir"; return; fi
+  if [ -f "$dir/checkpoint.latest" ]; then start="-restart $dir"; else start="-output_clear"; fi
+  cloud=$(packing "$1")
+  mpirun --oversubscribe -n "$ranks" "$build/pfsinter" -scene packing -packing "$cloud" -radius "$2" \
+    -model "$3" -ts_max_time "$t_end" -series_interval 25 -output_interval 1000000 \
+    -monitor_interval 100 -checkpoint_interval 200 -output "$dir" $start >> "$dir.log" 2>&1 ||
+    echo "run $1 R=$2 $3 failed (see $dir.log)"
+}
+
+# The packings first (one writer each), then the two queues.
+for c in $cases; do packing "${c%%:*}" > /dev/null; done
+(for c in $cases; do run "${c%%:*}" "${c##*:}" mdi; done) &
+(for c in $cases; do run "${c%%:*}" "${c##*:}" advmu; run "${c%%:*}" "${c##*:}" do; done) &
+wait
+echo "rve study ($mode, t_end $t_end) done: $out"
