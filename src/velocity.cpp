@@ -34,6 +34,12 @@ PetscErrorCode GrainMotion::init(const Grid& g, const Scene& s, Vec U) {
     gr.id = static_cast<PetscInt>(i);
     gr.slot = s.grains[i].slot;
     for (int d = 0; d < 3; ++d) gr.x[d] = s.grains[i].centre[d];
+    // The shape's volume until the first update measures it: the nearest-grain buckets of
+    // that update take their size from it (with no mass they were 4 cells wide, and 97 % of
+    // the 51 packing's first lookups fell back to the search over all of a slot's grains).
+    const GrainSpec& sp = s.grains[i];
+    gr.mass = sp.is_block() ? (g.dim == 3 ? 8 * sp.half[0] * sp.half[1] * sp.half[2] : 4 * sp.half[0] * sp.half[1])
+                            : (g.dim == 3 ? 4.0 / 3.0 * M_PI * std::pow(sp.radius, 3) : M_PI * sp.radius * sp.radius);
     table_.grains.push_back(gr);
   }
   PetscCall(grain_table_update(g, U, &table_));
