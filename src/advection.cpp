@@ -20,7 +20,13 @@ PetscErrorCode advection_owner_map(const Grid& g, const GrainTable& t, Advection
   a->dim_ = g.dim;
   a->table_ = t;
   a->index_.build(a->table_, g.K, g, slot_index_reach(a->table_, g));
-  a->owner_.assign(static_cast<size_t>(a->box_.ghosted_cells()) * g.K, AdvectionField::kUnknown);
+  PetscCheck(t.grains.size() < AdvectionField::kIdMask, PETSC_COMM_SELF, PETSC_ERR_SUP,
+             "the owner map holds grain ids below 2^24");
+  const size_t n = static_cast<size_t>(a->box_.ghosted_cells()) * g.K;
+  if (a->owner_.size() != n || ++a->epoch_ == 256) {
+    a->owner_.assign(n, 0);  // epoch 0 is never current
+    a->epoch_ = 1;
+  }
   PetscFunctionReturn(0);
 }
 

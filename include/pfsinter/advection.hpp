@@ -3,6 +3,7 @@
 // reconstruction of q on the upwind side.
 #pragma once
 #include <algorithm>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -44,9 +45,10 @@ struct AdvectionField {
   int K = 0;
   std::vector<Vec3> velocity;  // per grain id
   PetscInt owner_of(PetscInt cell, int s) const {
-    PetscInt& o = owner_[static_cast<size_t>(cell) * K + s];
-    if (o == kUnknown) o = find_owner(cell, s);
-    return o;
+    std::uint32_t& o = owner_[static_cast<size_t>(cell) * K + s];
+    if ((o >> kIdBits) != epoch_)
+      o = (epoch_ << kIdBits) | static_cast<std::uint32_t>(find_owner(cell, s) + 1);
+    return static_cast<PetscInt>(o & kIdMask) - 1;
   }
   const double* v(PetscInt cell, int s) const {
     const PetscInt g = owner_of(cell, s);
@@ -56,9 +58,14 @@ struct AdvectionField {
 
  private:
   friend PetscErrorCode advection_owner_map(const Grid&, const GrainTable&, AdvectionField*);
-  static constexpr PetscInt kUnknown = -2;
+  // An entry holds the map's epoch (high 8 bits) and the grain id + 1 (0: none): a new map
+  // is a new epoch, and only every 255th clears the K entries per ghosted cell (a fill of
+  // 270 MB per velocity update on the 212 packing).
+  static constexpr int kIdBits = 24;
+  static constexpr std::uint32_t kIdMask = (1u << kIdBits) - 1;
   PetscInt find_owner(PetscInt cell, int s) const;
-  mutable std::vector<PetscInt> owner_;         // [cell*K + s]: grain id, -1 none, -2 not yet found
+  mutable std::vector<std::uint32_t> owner_;  // [cell*K + s]
+  std::uint32_t epoch_ = 0;
   GrainTable table_;                            // barycentres at the time of the map
   SlotIndex index_;                             // the nearest of the slot's grains, on table_
   Box box_{};

@@ -373,3 +373,42 @@ TEST(GrainSweep, EqualsTheReferenceGbIntegralsAndResponse) {
   VecDestroy(&r);
   DMDestroy(&dm1);
 }
+
+// The owner map's epochs: after 300 re-maps (past the 8-bit epoch's wrap) with two grains of
+// one slot trading places, every (cell, slot) owner is that of a freshly built map — no entry
+// of an earlier map is taken for current.
+TEST(AdvectionOwner, EveryEpochGivesTheOwnersOfAFreshMap) {
+  PairState st(-0.05);
+  const Grid& g = st.g;
+  GrainTable t;
+  t.dim = g.dim;
+  for (int q = 0; q < 2; ++q) {
+    Grain gr;
+    gr.id = q;
+    gr.slot = 0;
+    gr.mass = 1.0;
+    t.grains.push_back(gr);
+  }
+  Box b;
+  grid_box(g, &b);
+  const double L = g.extent(0);
+  AdvectionField a;
+  int changed = 0;
+  for (int e = 0; e < 300; ++e) {
+    const bool swap = e % 2 == 1;
+    t.grains[0].x = {swap ? 0.75 * L : 0.25 * L, 0.5 * g.extent(1), 0};
+    t.grains[1].x = {swap ? 0.25 * L : 0.75 * L, 0.5 * g.extent(1), 0};
+    ASSERT_EQ(advection_owner_map(g, t, &a), 0);
+    AdvectionField fresh;
+    ASSERT_EQ(advection_owner_map(g, t, &fresh), 0);
+    // Every other epoch asks only the left half: the right half's entries go stale.
+    const PetscInt cells = b.ghosted_cells(), asked = e % 4 == 2 ? cells / 2 : cells;
+    for (PetscInt c = 0; c < asked; ++c)
+      for (int s = 0; s < g.K; ++s) {
+        const PetscInt want = fresh.owner_of(c, s);
+        ASSERT_EQ(a.owner_of(c, s), want) << "epoch " << e << " cell " << c << " slot " << s;
+        if (s == 0 && want == 1 && !swap) ++changed;
+      }
+  }
+  EXPECT_GT(changed, 0);
+}
