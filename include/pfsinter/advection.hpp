@@ -85,6 +85,7 @@ double advective_divergence_of(const Grid& g, const Box& b, const Stencil& st,
                                const AdvectionField& a, int s, const Q& q, PetscInt i, PetscInt j,
                                PetscInt k) {
   const PetscInt c = b.gindex(i, j, k), ijk[3] = {i, j, k};
+  const double* vc = a.v(c, s);  // the cell's side of all its faces: looked up once
   double div = 0;
   for (int d = 0; d < g.dim; ++d) {
     const PetscInt e = st.stride(d);
@@ -94,7 +95,8 @@ double advective_divergence_of(const Grid& g, const Box& b, const Stencil& st,
       if (nb_index < 0 || nb_index >= g.N[d]) continue;  // zero flux through the boundary
       const PetscInt lo = side < 0 ? c - e : c, hi = side < 0 ? c : c + e;  // lo → hi along +d
       const PetscInt lo_idx = side < 0 ? ijk[d] - 1 : ijk[d];
-      const double vf = 0.5 * (a.v(lo, s)[d] + a.v(hi, s)[d]);
+      const double* vn = a.v(side < 0 ? lo : hi, s);
+      const double vf = side < 0 ? 0.5 * (vn[d] + vc[d]) : 0.5 * (vc[d] + vn[d]);
       if (vf == 0.0) continue;
       double qf;
       if (vf > 0) {
@@ -118,6 +120,7 @@ void advective_divergence_pair(const Grid& g, const Box& b, const Stencil& st,
                                const AdvectionField& a, int s, const Q1& q1, const Q2& q2,
                                PetscInt i, PetscInt j, PetscInt k, double* div1, double* div2) {
   const PetscInt c = b.gindex(i, j, k), ijk[3] = {i, j, k};
+  const double* vc = a.v(c, s);
   double d1 = 0, d2 = 0;
   for (int d = 0; d < g.dim; ++d) {
     const PetscInt e = st.stride(d);
@@ -126,7 +129,8 @@ void advective_divergence_pair(const Grid& g, const Box& b, const Stencil& st,
       if (nb_index < 0 || nb_index >= g.N[d]) continue;
       const PetscInt lo = side < 0 ? c - e : c, hi = side < 0 ? c : c + e;
       const PetscInt lo_idx = side < 0 ? ijk[d] - 1 : ijk[d];
-      const double vf = 0.5 * (a.v(lo, s)[d] + a.v(hi, s)[d]);
+      const double* vn = a.v(side < 0 ? lo : hi, s);
+      const double vf = side < 0 ? 0.5 * (vn[d] + vc[d]) : 0.5 * (vc[d] + vn[d]);
       if (vf == 0.0) continue;
       double f1, f2;
       if (vf > 0) {
