@@ -35,13 +35,13 @@ namespace {
 
 // Grain of the cell's largest phase (the first one on ties, like numpy's argmax), -1 for vapour.
 PetscInt cell_label(const Grid& g, const PetscScalar* uc, const GrainTable& t,
-                    const std::vector<std::vector<PetscInt>>& by, const Vec3& x) {
+                    const SlotIndex& index, const Vec3& x) {
   double best = vapour_fraction(uc, g.K);
   int slot = -1;
   for (int s = 0; s < g.K; ++s)
     if (uc[g.slot(s)] > best) best = uc[g.slot(s)], slot = s;
   if (slot < 0) return -1;
-  return nearest_grain(t, by[static_cast<size_t>(slot)], x);
+  return index.nearest(t, slot, x);
 }
 
 }  // namespace
@@ -51,7 +51,10 @@ PetscErrorCode coordination_number(const Grid& g, Vec Uloc, const GrainTable& t,
   PetscFunctionBeginUser;
   Box b;
   PetscCall(grid_box(g, &b));
-  const auto by = grains_by_slot(t, g.K);
+  // The slot's nearest grain from buckets (exact; the search over all of a slot's grains per
+  // cell was O(N/K), 50 grains a cell for a 1 000-grain packing).
+  SlotIndex index;
+  index.build(t, g.K, g, slot_index_reach(t, g));
   const PetscScalar* u;
   PetscCall(VecGetArrayRead(Uloc, &u));
   // Labels of the owned cells and of the +x/+y/+z ghost layer (each face once, from its lower cell).
@@ -60,7 +63,7 @@ PetscErrorCode coordination_number(const Grid& g, Vec Uloc, const GrainTable& t,
     const PetscInt c = b.gindex(i, j, k);
     if (label[c] == -2) {
       const Vec3 x = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
-      label[c] = cell_label(g, u + c * g.dof(), t, by, x);
+      label[c] = cell_label(g, u + c * g.dof(), t, index, x);
     }
     return label[c];
   };
