@@ -20,9 +20,13 @@ mode=${2:-quick}
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${3:-$here/build}
 ranks=${RANKS:-1}
+# The coordination number is averaged over the grains inside the solid's box shrunk by a margin:
+# the paper's 32 nm is 4 radii at R = 8 (the full mode; 2.67 at R = 12); packings of 30-120
+# grains have no grain 4 radii inside, so the quick mode takes 1 radius.
 case "$mode" in
-  quick) t_end=${T_END:-0.003}; cases="30:6 60:6 120:6" ;;
-  full) t_end=${T_END:-0.05}; cases="50:8 100:8 250:8 500:8 1000:8 1037s:8 50:12 100:12" ;;
+  quick) t_end=${T_END:-0.003}; cases="30:6 60:6 120:6"; margin() { echo 1; } ;;
+  full) t_end=${T_END:-0.05}; cases="50:8 100:8 250:8 500:8 1000:8 1037s:8 50:12 100:12"
+        margin() { awk -v r="$1" 'BEGIN { print 32 / r }'; } ;;
   *) echo "bench/rve_study.sh: mode '$mode' is neither quick nor full" >&2; exit 1 ;;
 esac
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
@@ -48,7 +52,7 @@ run() {  # n R model
   if [ -f "$dir/checkpoint.latest" ]; then start="-restart $dir"; else start="-output_clear"; fi
   cloud=$(packing "$1")
   mpirun --oversubscribe -n "$ranks" "$build/pfsinter" -scene packing -packing "$cloud" -radius "$2" \
-    -model "$3" -ts_max_time "$t_end" -series_interval 25 -output_interval 1000000 \
+    -model "$3" -ts_max_time "$t_end" -series_interval 25 -output_interval 1000000 -coord_margin "$(margin "$2")" \
     -monitor_interval 100 -checkpoint_interval 200 -output "$dir" $start >> "$dir.log" 2>&1 ||
     echo "run $1 R=$2 $3 failed (see $dir.log)"
 }
