@@ -245,9 +245,9 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
     double rate = 0;
     gb_pairs(*w, uc, c, dc.phi_v, gbp, owner, x, [&](int, int, PetscInt ga, PetscInt gb, double wgt) {
       if (!rate_known) {
-        // χ ∂μ/∂t of the advection alone (advection_mu_rate): each active grain's −A_s outside
-        // λ, the derived vapour −ΣA_s where active, else the grains' mean removed; the solid
-        // with J = Σ h_s v_s.
+        // χ ∂μ/∂t of the advection alone: each active grain's −A_s outside λ, the derived
+        // vapour −ΣA_s where active, else the grains' mean removed; the solid with
+        // J = Σ h_s v_s (tests/unit/reference_mu_rate.hpp writes the same cell by cell).
         const FaceNeighbours f = st.faces(i, j, k);
         int na = 0;
         for (int q = 0; q < words; ++q) {

@@ -41,8 +41,8 @@ PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
                            GrainSweepSums* out);
 
 // For each contact of `contacts` (sorted, as grain_sweep made them): the GB-weighted mean of
-// χ ∂μ/∂t from the advection alone with the velocities of `adv` (advection_mu_rate at the GB
-// cells). Collective.
+// χ ∂μ/∂t from the advection alone with the velocities of `adv` at the GB cells (the unit
+// tests' reference: advection_mu_rate, tests/unit/reference_mu_rate.hpp). Collective.
 PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepWork* w,
                            const AdvectionField& adv, const GbParams& gbp,
                            const std::vector<Contact>& contacts, std::vector<double>* mean);

@@ -11,6 +11,7 @@
 #include "pfsinter/gb_integrals.hpp"
 #include "pfsinter/grain_sweep.hpp"
 #include "pfsinter/mdi_absorption.hpp"
+#include "reference_mu_rate.hpp"
 #include "pfsinter/rhs.hpp"
 #include "pfsinter/velocity.hpp"
 
