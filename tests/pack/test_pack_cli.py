@@ -16,15 +16,12 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "e2e"))
+import common  # noqa: E402  (the e2e tests' expect/finish)
+from common import expect  # noqa: E402
+
 tool, scratch, pfsinter = sys.argv[1], sys.argv[2], sys.argv[3]
 os.makedirs(scratch, exist_ok=True)
-FAILURES = []
-
-
-def expect(cond, what):
-    print(("ok      " if cond else "FAILED  ") + what, flush=True)
-    if not cond:
-        FAILURES.append(what)
 
 
 def pack(name, *opts):
@@ -168,9 +165,4 @@ start = [ln for ln in p.stdout.splitlines() if ln.startswith("pfsinter: packing"
 expect(p.returncode == 0 and len(start) == 1 and " 300 grains" in start[0],
        "pfsinter -scene packing reads the file: 300 grains")
 
-if FAILURES:
-    print(f"{len(FAILURES)} check(s) failed:")
-    for f in FAILURES:
-        print("  " + f)
-    sys.exit(1)
-print("all checks passed")
+common.finish()
