@@ -25,7 +25,7 @@ find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
 
 # The library holds everything but the program entry points, so tests link the same code.
 # Options table and grid layout: shared by the solver and the contact-system code.
-add_library(pfsinter_base src/options.cpp src/grid.cpp)
+add_library(pfsinter_base src/options.cpp src/grid.cpp src/tool_main.cpp)
 target_include_directories(pfsinter_base PUBLIC include)
 target_link_libraries(pfsinter_base PUBLIC PkgConfig::PETSC MPI::MPI_CXX)
 target_compile_options(pfsinter_base PRIVATE -Wall -Wextra)

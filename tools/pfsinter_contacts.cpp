@@ -13,6 +13,7 @@
 
 #include "pfsinter/contact_solver.hpp"
 #include "pfsinter/options.hpp"
+#include "pfsinter/tool_main.hpp"
 #include "pfsinter/packing.hpp"
 
 namespace {
@@ -148,44 +149,10 @@ PetscErrorCode run(const Options& o) {
   PetscFunctionReturn(0);
 }
 
-// One line on stderr, exit 1: the contract for every failure the user can cause.
-int fail(const std::string& msg) {
-  std::fprintf(stderr, "%s: error: %s\n", kProgram, msg.c_str());
-  return 1;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Our table only, before PETSc would print its generic -help pages.
-  for (int i = 1; i < argc; ++i)
-    if (std::string(argv[i]) == "-help" || std::string(argv[i]) == "--help") {
-      std::printf("%s  LSQR: -contact_ksp_rtol, -contact_ksp_max_it, ... (PETSc KSP options, prefix contact_)\n",
-                  Options(option_table()).help_text(kProgram).c_str());
-      return 0;
-    }
-  try {
-    check_options_files(argc, argv);
-  } catch (const InputError& e) {
-    return fail(e.what());
-  }
-  if (PetscInitialize(&argc, &argv, nullptr, nullptr)) return fail("PetscInitialize failed");
-  PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);  // our one line, not a trace
-  int rc = 0;
-  try {
-    Options o(option_table());
-    if (PetscErrorCode ierr = run(o)) {
-      const char* text = nullptr;
-      char* specific = nullptr;
-      PetscErrorMessage(ierr, &text, &specific);
-      rc = fail(std::string("PETSc: ") + (specific && *specific ? specific : (text ? text : "error")));
-    }
-  } catch (const InputError& e) {
-    rc = fail(e.what());
-  } catch (const std::exception& e) {
-    rc = fail(e.what());
-  }
-  PetscPopErrorHandler();
-  PetscFinalize();
-  return rc;
+  return tool_main(argc, argv, kProgram, option_table(),
+                   "  LSQR: -contact_ksp_rtol, -contact_ksp_max_it, ... (PETSc KSP options, prefix contact_)\n",
+                   run);
 }

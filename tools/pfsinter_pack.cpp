@@ -11,6 +11,7 @@
 #include <string>
 
 #include "pfsinter/options.hpp"
+#include "pfsinter/tool_main.hpp"
 #include "pfsinter/output.hpp"
 #include "pfsinter/pack_generator.hpp"
 
@@ -94,37 +95,14 @@ void run(const Options& o) {
   if (rank == 0) report(r, spec, seconds, out);
 }
 
-// One line on stderr, exit 1: the contract for every failure the user can cause.
-int fail(const std::string& msg) {
-  std::fprintf(stderr, "%s: error: %s\n", kProgram, msg.c_str());
-  return 1;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Our table only, before PETSc would print its generic -help pages.
-  for (int i = 1; i < argc; ++i)
-    if (std::string(argv[i]) == "-help" || std::string(argv[i]) == "--help") {
-      std::printf("%s\nWrites N spheres at random, relaxed to the fraction, every one touching "
-                  "another; the same options give the same file.\n",
-                  Options(option_table()).help_text(kProgram).c_str());
-      return 0;
-    }
-  try {
-    check_options_files(argc, argv);
-  } catch (const InputError& e) {
-    return fail(e.what());
-  }
-  if (PetscInitialize(&argc, &argv, nullptr, nullptr)) return fail("PetscInitialize failed");
-  PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);  // our one line, not a trace
-  int rc = 0;
-  try {
-    run(Options(option_table()));
-  } catch (const std::exception& e) {
-    rc = fail(e.what());
-  }
-  PetscPopErrorHandler();
-  PetscFinalize();
-  return rc;
+  return tool_main(argc, argv, kProgram, option_table(),
+                   "\nWrites N spheres at random, relaxed to the fraction, every one touching "
+                   "another; the same options give the same file.\n",
+                   [](const Options& o) {
+                     run(o);
+                     return PetscErrorCode(0);
+                   });
 }
