@@ -59,6 +59,17 @@ struct PairState {
       }
     DMDAVecRestoreArrayDOF(g.da, U, &u);
   }
+  // The reference passes' cache of the ghosted state (with the slots' h).
+  void fill_cache(CellCache* cc) {
+    DMGlobalToLocal(g.da, U, INSERT_VALUES, Ul);
+    Box b;
+    grid_box(g, &b);
+    cc->want_h = true;
+    const PetscScalar* u;
+    VecGetArrayRead(Ul, &u);
+    fill_cell_cache(g, b, m, u, cc);
+    VecRestoreArrayRead(Ul, &u);
+  }
   ~PairState() {
     VecDestroy(&U);
     VecDestroy(&Ul);
@@ -259,15 +270,10 @@ TEST(Absorption, ResponseAdvectionIsTheRhsAdvection) {
   AdvectionField adv = motion.field();
   adv.velocity = {{3.0, 0.5, 0}, {-2.0, 0.25, 0}};  // approach, and some shear
   const Grid& g = st.g;
-  DMGlobalToLocal(g.da, st.U, INSERT_VALUES, st.Ul);
   Box b;
   grid_box(g, &b);
   CellCache cc;
-  cc.want_h = true;
-  const PetscScalar* u;
-  VecGetArrayRead(st.Ul, &u);
-  fill_cell_cache(g, b, st.m, u, &cc);
-  VecRestoreArrayRead(st.Ul, &u);
+  st.fill_cache(&cc);
   DM dm1;
   Vec r;
   gb_jump_dm(g, &dm1);
@@ -318,15 +324,10 @@ TEST(GrainSweep, EqualsTheReferenceGbIntegralsAndResponse) {
   MotionReport rep;
   motion.update(st.g, st.m, st.U, st.Ul, 1e-5, &rep);
   const Grid& g = st.g;
-  DMGlobalToLocal(g.da, st.U, INSERT_VALUES, st.Ul);
   Box b;
   grid_box(g, &b);
   CellCache cc;
-  cc.want_h = true;
-  const PetscScalar* u;
-  VecGetArrayRead(st.Ul, &u);
-  fill_cell_cache(g, b, st.m, u, &cc);
-  VecRestoreArrayRead(st.Ul, &u);
+  st.fill_cache(&cc);
   DM dm1;
   Vec mu, r;
   gb_jump_dm(g, &dm1);
