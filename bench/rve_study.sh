@@ -7,6 +7,7 @@
 # full:  50, 100, 250, 500 and 1 000 grains and data/packings/1037particles.cloud at R = 8, and
 #        50 and 100 grains at R = 12, to t = 0.05 (T_END): days on 2 cores at today's step
 #        cost (docs/validation.md says how far it got).
+# CASES="n:R ..." replaces the mode's list of packings (n grains, or 1037s for the shared packing).
 # Resumable: a run whose time series reached T_END is skipped, one with a checkpoint continues
 # from it (-restart; a later T_END extends it), any other starts afresh. Runs go two at a time
 # (MDi on one core, ADV-mu then DO on the other); RANKS=n gives each run n MPI ranks instead.
@@ -29,6 +30,7 @@ case "$mode" in
         margin() { awk -v r="$1" 'BEGIN { print 32 / r }'; } ;;
   *) echo "bench/rve_study.sh: mode '$mode' is neither quick nor full" >&2; exit 1 ;;
 esac
+cases=${CASES:-$cases}
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 mkdir -p "$out/packings"
 
