@@ -60,8 +60,10 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
   const PetscScalar* u;
   PetscCall(VecGetArrayRead(Uloc, &u));
   const int K = g.K, dof = g.dof(), words = (K + 1 + 63) / 64;
-  // Local sums: [c, h_S, h_S μ, then per slot mass, mx, my, mz].
-  std::vector<double> loc(3 + 4 * K, 0.0), glob(3 + 4 * K);
+  // Local sums: [c, h_S, h_S μ, then per slot mass, mx, my, mz, then Σ minor φ, Σφ_grains].
+  const size_t kMinor = 3 + 4 * static_cast<size_t>(K);
+  std::vector<double> loc(kMinor + 2, 0.0), glob(kMinor + 2);
+  int phases_max = 0;
   // Per axis, the largest h_S over the other axes (the box of the density).
   std::vector<std::vector<double>> prof(g.dim);
   for (int d = 0; d < g.dim; ++d) prof[d].assign(g.N[d], 0.0);
@@ -79,6 +81,8 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
     loc[2] += hs * dc.mu;
     const double x[3] = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
     const std::uint64_t* mk = sw.bits(c);
+    int n = 0;
+    double top1 = 0, top2 = 0, sum = 0;
     for (int q = 0; q < words; ++q)
       for (std::uint64_t bits = mk[q] & (q == 0 ? ~std::uint64_t(1) : ~std::uint64_t(0)); bits;
            bits &= bits - 1) {
@@ -86,7 +90,14 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
         const double p = u[c * dof + sl];
         loc[3 + 4 * sl] += p;
         for (int d = 0; d < 3; ++d) loc[4 + 4 * sl + d] += p * x[d];
+        ++n;
+        sum += p;
+        if (p > top1) top2 = top1, top1 = p;
+        else if (p > top2) top2 = p;
       }
+    phases_max = std::max(phases_max, n);
+    loc[kMinor] += n > 2 ? sum - top1 - top2 : 0.0;
+    loc[kMinor + 1] += sum;
   }));
   PetscCall(VecRestoreArrayRead(Uloc, &u));
   double eg[2];
@@ -101,6 +112,9 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
   out->box_found = solid_box_from_profiles(prof, g.dx, 0.5, &out->box_lo, &out->box_hi);
   double box = out->box_found ? 1.0 : 0.0;
   for (int d = 0; d < g.dim && box > 0; ++d) box *= out->box_hi[d] - out->box_lo[d];
+  PetscCallMPI(MPI_Allreduce(&phases_max, &out->phases_max, 1, MPI_INT, MPI_MAX,
+                             PetscObjectComm((PetscObject)g.da)));
+  out->minor_fraction = glob[kMinor + 1] > 0 ? glob[kMinor] / glob[kMinor + 1] : 0.0;
   out->solid_amount = glob[0] * dv;
   out->solid_volume = glob[1] * dv;
   out->density = box > 0 ? out->solid_volume / box : 0.0;

@@ -292,14 +292,15 @@ void Output::write_series(const SeriesRow& r) {
     << r.strain << "," << r.rigid_strain << "," << r.max_speed << "," << r.rrmse[0] << ","
     << r.rrmse[1] << "," << r.rrmse[2] << "," << r.limited_steps << "," << r.density << "," << r.grains << ","
     << r.contacts << "," << r.coordination << "," << r.coord_grains << "," << r.box_strain << ","
-    << r.solve_seconds << "," << r.lsqr_iterations << "," << r.wall_seconds << "\n";
+    << r.solve_seconds << "," << r.lsqr_iterations << "," << r.wall_seconds << ","
+    << r.phases_max << "," << r.minor_fraction << "\n";
   series_text_ += o.str();
   if (rank_ != 0) return;
   write_file_atomic(dir_ + "/timeseries.csv",
                     "step,time,dt,dt_limit,solid_amount,mass_drift,neck,centre_distance,free_energy,"
                     "strain,rigid_strain,max_speed,rrmse_x,rrmse_y,rrmse_z,limited_steps,density,"
                     "grains,contacts,coordination,coord_grains,box_strain,solve_seconds,lsqr_iterations,"
-                    "wall_seconds\n" +
+                    "wall_seconds,phases_max,minor_fraction\n" +
                         series_text_);
 }
 

@@ -212,6 +212,8 @@ PetscErrorCode stepper_record_now(Stepper* s, Vec U, PetscInt step, double t, bo
     r.solve_seconds = s->time_lsqr + s->time_linear;
     r.lsqr_iterations = s->lsqr_iterations;
     r.wall_seconds = MPI_Wtime() - s->wall_start;
+    r.phases_max = s->diag.phases_max;
+    r.minor_fraction = s->diag.minor_fraction;
     if (s->motion) {
       Coordination co;
       PetscCall(coordination_number(*s->grid, s->Uloc, s->motion->table(), s->diag.box_lo,

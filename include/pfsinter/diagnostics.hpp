@@ -21,6 +21,11 @@ struct Diagnostics {
                              // MODEL.md §7
   bool box_found = false;    // the bounding box: per axis the outermost crossings of h_S = ½
   Vec3 box_lo = {0, 0, 0}, box_hi = {0, 0, 0};  // (of the largest h_S over the other axes)
+  // How many grains share cells (what a storage of the phases present must hold, and the
+  // third-phase "ghosts" of docs/validation.md): the most grains with φ > 0 in one cell, and
+  // the part of ∫Σφ_grains held by the grains after a cell's two largest.
+  int phases_max = 0;
+  double minor_fraction = 0;
   std::vector<double> slot_mass;                 // ∫φ_s dV
   std::vector<std::array<double, 3>> slot_bary;  // ∫φ_s x dV / ∫φ_s dV
 };

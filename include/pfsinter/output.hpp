@@ -33,6 +33,8 @@ struct SeriesRow {
   double solve_seconds = 0;             // contact solve so far (LSQR and/or linear fit)
   PetscInt lsqr_iterations = 0;         // LSQR iterations so far (all dimensions)
   double wall_seconds = 0;              // since the start of the time loop
+  int phases_max = 0;                   // most grains with φ > 0 in one cell
+  double minor_fraction = 0;            // ∫ of the grains after each cell's two largest / ∫Σφ
 };
 
 struct GrainRow {

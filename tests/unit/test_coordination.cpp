@@ -114,3 +114,41 @@ TEST(Coordination, LabelFieldOfAGridOfTouchingDiscs) {
   VecDestroy(&U);
   grid_destroy(&g);
 }
+
+TEST(Diagnostics, CountTheGrainsThatShareACell) {
+  // 8 × 8 cells of one grain, except a cell with three grains (0.5, 0.3, 0.2: 0.2 beyond the two
+  // largest) and one with four (0.25 each: 0.5 beyond them). Every cell's grains sum to 1.
+  ModelParams m;
+  Scene s;
+  s.kind = "test";
+  s.dim = 2;
+  s.n[0] = s.n[1] = 8;
+  s.K = 4;
+  Grid g;
+  ASSERT_EQ(grid_create(PETSC_COMM_WORLD, 2, s.n, s.K, m.dx, 1, &g), 0);
+  Vec U, Ul;
+  DMCreateGlobalVector(g.da, &U);
+  DMCreateLocalVector(g.da, &Ul);
+  PetscScalar*** u;
+  DMDAVecGetArrayDOF(g.da, U, &u);
+  PetscInt xs, ys, xm, ym;
+  DMDAGetCorners(g.da, &xs, &ys, nullptr, &xm, &ym, nullptr);
+  for (PetscInt j = ys; j < ys + ym; ++j)
+    for (PetscInt i = xs; i < xs + xm; ++i) {
+      double phi[4] = {1, 0, 0, 0};
+      if (i == 2 && j == 3) phi[0] = 0.5, phi[1] = 0.3, phi[2] = 0.2;
+      if (i == 6 && j == 6) phi[0] = phi[1] = phi[2] = phi[3] = 0.25;
+      for (int a = 0; a < 4; ++a) u[j][i][a] = phi[a];
+      u[j][i][4] = 1.0;
+    }
+  DMDAVecRestoreArrayDOF(g.da, U, &u);
+  DMGlobalToLocal(g.da, U, INSERT_VALUES, Ul);
+  RhsWork w;
+  Diagnostics d;
+  ASSERT_EQ(compute_diagnostics(g, s, m, Ul, &w, &d), 0);
+  EXPECT_EQ(d.phases_max, 4);
+  EXPECT_NEAR(d.minor_fraction, (0.2 + 0.5) / 64.0, 1e-14);
+  VecDestroy(&U);
+  VecDestroy(&Ul);
+  grid_destroy(&g);
+}
