@@ -2,6 +2,7 @@
 
 #include <petscts.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -12,10 +13,32 @@
 #include "pfsinter/params.hpp"
 #include "pfsinter/scene.hpp"
 #include "pfsinter/stepper.hpp"
+#include "pfsinter/third_phase.hpp"
 
 namespace pfs {
 
 namespace {
+
+// A third grain stays off a free surface only above a bound on γ_t that grows with the
+// surface's μ (third_phase.hpp): said at start-up when the run is below it for the Gibbs–Thomson
+// μ of its smallest grain, because ghosts of every grain then grow on the free surfaces.
+PetscErrorCode note_third_phase_bound(MPI_Comm comm, const Scene& scene, const ModelParams& m) {
+  PetscFunctionBeginUser;
+  if (scene.grains.size() < 2) PetscFunctionReturn(0);
+  double r_min = 1e300;
+  for (const GrainSpec& g : scene.grains) r_min = std::min(r_min, g.radius);
+  const double mu = m.gamma_s * (scene.dim - 1) / r_min, bound = model::third_phase_gamma_min(m, mu);
+  if (m.gamma_triple < bound) {
+    char line[400];
+    std::snprintf(line, sizeof line,
+                  "pfsinter: note: -gamma_triple %g is below %.3g, the least that keeps a third grain "
+                  "off a free surface at mu = %.3g (the smallest grain's Gibbs-Thomson mu): grains "
+                  "will share surface cells (docs/validation.md, third-phase stability)\n",
+                  m.gamma_triple, bound, mu);
+    PetscCall(PetscPrintf(comm, "%s", line));
+  }
+  PetscFunctionReturn(0);
+}
 
 bool wants_help(int argc, char** argv) {
   for (int i = 1; i < argc; ++i)
@@ -95,6 +118,7 @@ PetscErrorCode simulate(int* exit_code) {
                         count_of(scene.K, "slot").c_str(),
                         count_of(static_cast<long long>(scene.grains.size()), "grain").c_str(),
                         format_number(st.t_end).c_str()));
+  PetscCall(note_third_phase_bound(comm, scene, p.model));
   const auto t0 = std::chrono::steady_clock::now();
   PetscCall(stepper_solve(&st, U));
   const double wall =

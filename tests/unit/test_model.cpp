@@ -1,10 +1,12 @@
 // Pointwise model terms against hand-derived values and finite differences of their energies.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 #include <vector>
 
 #include "pfsinter/model.hpp"
+#include "pfsinter/third_phase.hpp"
 
 using namespace pfs;
 using namespace pfs::model;
@@ -196,4 +198,39 @@ TEST(CellSums, FastTermsEqualTheReferenceFunctions) {
       }
       EXPECT_NEAR(mobility(p.data(), n, m, h_solid(p.data(), n)), mobility(p.data(), n, m), 0);
     }
+}
+
+// Third-phase stability (third_phase.hpp): a grain absent from a flat grain–vapour interface.
+TEST(ThirdPhase, TwentyHoldsAThirdGrainOffAFreeSurface) {
+  ModelParams m = defaults();
+  m.gamma_triple = 20;
+  for (const double mu : {-20.0, -5.0, 0.0, 2.0, 5.0, 10.0, 20.0})
+    for (const double offset : {0.0, 0.2, 0.5, 0.8})
+      EXPECT_LE(third_phase_drive(m, mu, offset), 0.0) << "mu " << mu << " offset " << offset;
+}
+
+TEST(ThirdPhase, TheDefaultLetsItOntoASupersaturatedSurface) {
+  // γ_t = 10 (the default, docs/validation.md): a surface at μ = 5 (a sphere of R = 8 voxels)
+  // takes in any grain next to it; a concave one (a neck, μ < 0) does not.
+  const ModelParams m = defaults();
+  ASSERT_EQ(m.gamma_triple, 10.0);
+  double most = -1e300;
+  for (const double offset : {0.0, 0.25, 0.5, 0.75}) {
+    most = std::max(most, third_phase_drive(m, 5.0, offset));
+    EXPECT_LT(third_phase_drive(m, -5.0, offset), 0.0);
+  }
+  EXPECT_GT(most, 0.0);
+}
+
+TEST(ThirdPhase, TheBoundRisesByEpsTimesCeqPerUnitMu) {
+  // On every cell the triple term removes 2γ_tφ_aφ_V/ε from the third grain's 2F_c − F_a − F_V
+  // and the chemical term adds 2c_eqμφ_aφ_V, so the bound is linear in μ with slope ε·c_eq.
+  const ModelParams m = defaults();
+  const double g0 = third_phase_gamma_min(m, 0.0), g5 = third_phase_gamma_min(m, 5.0),
+               g10 = third_phase_gamma_min(m, 10.0);
+  EXPECT_GT(g0, 5.0);
+  EXPECT_NEAR((g10 - g5) / 5.0, m.eps * m.c_solid_eq, 1e-3 * m.eps * m.c_solid_eq);
+  EXPECT_NEAR((g5 - g0) / 5.0, m.eps * m.c_solid_eq, 1e-3 * m.eps * m.c_solid_eq);
+  EXPECT_LT(third_phase_gamma_min(m, 20.0), 20.0);
+  EXPECT_GT(third_phase_gamma_min(m, 2.0), m.gamma_triple);  // two particles at R = 10: μ ≈ 2
 }
