@@ -11,10 +11,12 @@ pfs_add_mpi_test(unit_2ranks 2 $<TARGET_FILE:pfsinter_unit>)
 set(PFS_PY /usr/bin/python3)
 foreach(t IN ITEMS planar_interface gibbs_thomson gb_shrinkage two_particle ranks bad_input
                   translation motion relaxation_time chain projection mdi_step imex imex_reject packing_neck packing_mdi checkpoint disk_full
-                  series)
+                  series dense_equivalence)
   add_test(NAME e2e_${t} COMMAND ${PFS_PY} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_${t}.py
            $<TARGET_FILE:pfsinter> ${CMAKE_CURRENT_BINARY_DIR}/e2e_${t})
   set_tests_properties(e2e_${t} PROPERTIES ENVIRONMENT
     "PYTHONPATH=${CMAKE_SOURCE_DIR}/python;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;MPIEXEC=${MPIEXEC_EXECUTABLE}")
 endforeach()
 set_tests_properties(e2e_disk_full PROPERTIES SKIP_RETURN_CODE 77)
+# 12 runs, the 3D packing's among them: about a minute on 2 idle cores, more on a shared machine.
+set_tests_properties(e2e_dense_equivalence PROPERTIES TIMEOUT 900)
