@@ -32,8 +32,8 @@ PetscErrorCode note_third_phase_bound(MPI_Comm comm, const Scene& scene, const M
     char line[400];
     std::snprintf(line, sizeof line,
                   "pfsinter: note: -gamma_triple %g is below %.3g, the least that keeps a third grain "
-                  "off a free surface at mu = %.3g (the smallest grain's Gibbs-Thomson mu): grains "
-                  "will share surface cells (docs/validation.md, third-phase stability)\n",
+                  "off a flat free surface at mu = %.3g (the smallest grain's Gibbs-Thomson mu): "
+                  "grains will share surface cells (docs/validation.md, third-phase stability)\n",
                   m.gamma_triple, bound, mu);
     PetscCall(PetscPrintf(comm, "%s", line));
   }
