@@ -1,5 +1,6 @@
-"""The table of bench/third_phase.sh: per γ_t, the packing's phases_max and minor_fraction over
-300 MDi steps, its density gain and wall time, and the two particles' strain at t = 0.02.
+"""The table of bench/third_phase.sh: per γ_t, the packing's phases_max after its first series
+interval and at the end, minor_fraction, density gain, free energy and wall time at the end,
+and (where run) the two particles' strain at t = 0.02.
 
     /usr/bin/python3 python/third_phase_table.py OUT_DIR
 """
@@ -19,24 +20,30 @@ def bound(log):
     return (float(m.group(1)), float(m.group(2))) if m else None
 
 
+def fmt(b):
+    return "above it" if b is None else f"{b[0]:.3g} ({b[1]:.3g})"
+
+
 def main(out):
-    runs = sorted(glob.glob(os.path.join(out, "packing_g*")), key=lambda d: float(d.split("_g")[-1].split(".log")[0]))
-    print("| γ_t | packing: bound (μ) | phases_max at step 50 / 300 | minor_fraction at 300 | density gain | F at 300 | wall [s] | two particles: bound (μ) | strain at t = 0.02 |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    runs = [d for d in glob.glob(os.path.join(out, "packing_g*")) if os.path.isdir(d)]
+    runs.sort(key=lambda d: float(d.split("_g")[-1]))
+    rows = []
     for d in runs:
-        if d.endswith(".log") or not os.path.isdir(d):
-            continue
         gt = d.split("_g")[-1]
         s = read_series(os.path.join(d, "timeseries.csv"))
-        row = {int(k): i for i, k in enumerate(s["step"])}
+        first, last = int(s["step"][1]), int(s["step"][-1])
         tp = os.path.join(out, "two_particle_g" + gt)
-        t = read_series(os.path.join(tp, "timeseries.csv"))
-        b, bt = bound(d + ".log"), bound(tp + ".log")
-        fmt = lambda x: "above it" if x is None else f"{x[0]:.3g} ({x[1]:.3g})"  # noqa: E731
-        print(f"| {gt} | {fmt(b)} | {int(s['phases_max'][row[50]])} / {int(s['phases_max'][row[300]])} | "
-              f"{s['minor_fraction'][row[300]]:.4f} | {s['density'][row[300]] - s['density'][0]:+.4f} | "
-              f"{s['free_energy'][row[300]]:.1f} | {s['wall_seconds'][row[300]]:.0f} | {fmt(bt)} | "
-              f"{100 * t['strain'][-1]:+.3f} % |")
+        two = "not run | –"
+        if os.path.isdir(tp):
+            t = read_series(os.path.join(tp, "timeseries.csv"))
+            two = f"{fmt(bound(tp + '.log'))} | {100 * t['strain'][-1]:+.3f} %"
+        rows.append(f"| {gt} | {fmt(bound(d + '.log'))} | {int(s['phases_max'][1])} / {int(s['phases_max'][-1])} | "
+                    f"{s['minor_fraction'][-1]:.4f} | {s['density'][-1] - s['density'][0]:+.4f} | "
+                    f"{s['free_energy'][-1]:.1f} | {s['wall_seconds'][-1]:.0f} | {two} |")
+    print(f"| γ_t | packing: bound (μ) | phases_max at step {first} / {last} | minor_fraction at {last} | "
+          f"density gain | F at {last} | wall [s] | two particles: bound (μ) | strain at t = 0.02 |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    print("\n".join(rows))
 
 
 if __name__ == "__main__":
