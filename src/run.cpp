@@ -21,7 +21,7 @@ namespace {
 
 // A third grain stays off a free surface only above a bound on γ_t that grows with the
 // surface's μ (third_phase.hpp): said at start-up when the run is below it for the Gibbs–Thomson
-// μ of its smallest grain, because ghosts of every grain then grow on the free surfaces.
+// μ of its smallest grain, because ghosts of other grains then grow on its free surfaces.
 PetscErrorCode note_third_phase_bound(MPI_Comm comm, const Scene& scene, const ModelParams& m) {
   PetscFunctionBeginUser;
   if (scene.grains.size() < 2) PetscFunctionReturn(0);
