@@ -2,8 +2,8 @@
 // stability). On a grain–vapour interface a third grain at φ = 0 is in the active list of every
 // cell next to one that holds it; λ then shares the interface's driving force with it, and the
 // obstacle's triple term γ_t φ_aφ_bφ_c is what holds it at 0. Below a bound that grows with μ
-// (a supersaturated surface drives solid of any grain) the third grain grows: "ghosts" of every
-// grain spread over every free surface of a packing within tens of steps.
+// (a supersaturated surface drives solid of any grain) the third grain grows: at R ≤ 8 voxels
+// "ghosts" of every grain spread over every free surface of a packing within tens of steps.
 #pragma once
 #include "pfsinter/params.hpp"
 

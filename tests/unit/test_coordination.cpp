@@ -9,6 +9,20 @@
 
 using namespace pfs;
 
+namespace {
+
+// A 2D test scene of n × n cells and K slots (the test adds grains where it needs them).
+Scene square_scene(PetscInt n, int K) {
+  Scene s;
+  s.kind = "test";
+  s.dim = 2;
+  s.n[0] = s.n[1] = n;
+  s.K = K;
+  return s;
+}
+
+}  // namespace
+
 TEST(SolidBox, InterpolatesTheOutermostHalfCrossings) {
   // Cell centres at 0.5, 1.5, ...: the ½ crossing between 0.25 (x = 1.5) and 0.75 (x = 2.5)
   // is at 2.0; the last cell at ½ exactly (x = 5.5) is the upper edge.
@@ -64,11 +78,7 @@ TEST(Coordination, LabelFieldOfAGridOfTouchingDiscs) {
   // 3 × 3 discs R = 1 at the two-particle distance 2R − π²ε/12 (a GB from t = 0), slots by
   // parity so that neighbours differ; diagonal pairs meet only across a pore.
   ModelParams m;
-  Scene s;
-  s.kind = "test";
-  s.dim = 2;
-  s.n[0] = s.n[1] = 72;
-  s.K = 4;
+  Scene s = square_scene(72, 4);
   const double R = 1.0, d = 2 * R - M_PI * M_PI * m.eps / 12, x0 = 3.6 - d;
   GrainTable t;
   t.dim = 2;
@@ -119,11 +129,7 @@ TEST(Diagnostics, CountTheGrainsThatShareACell) {
   // 8 × 8 cells of one grain, except a cell with three grains (0.5, 0.3, 0.2: 0.2 beyond the two
   // largest) and one with four (0.25 each: 0.5 beyond them). Every cell's grains sum to 1.
   ModelParams m;
-  Scene s;
-  s.kind = "test";
-  s.dim = 2;
-  s.n[0] = s.n[1] = 8;
-  s.K = 4;
+  const Scene s = square_scene(8, 4);
   Grid g;
   ASSERT_EQ(grid_create(PETSC_COMM_WORLD, 2, s.n, s.K, m.dx, 1, &g), 0);
   Vec U, Ul;
