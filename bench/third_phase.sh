@@ -8,7 +8,8 @@
 # - The default two particles (2D, R = 10 voxels), MDi to t = 0.02: strain and phases_max.
 # The bound of the start-up note (third_phase.hpp) is read from the logs. GAMMAS="..." sets
 # the γ_t values (default 10 12 15 20 40), RADIUS the packing's (default 6), STEPS its steps
-# (default 300; series rows every STEPS/6), TWO_PARTICLE=0 leaves the two particles out; two
+# (default 300; series rows every STEPS/6), TWO_PARTICLE=0 leaves the two particles out,
+# EXTRA="..." adds options to every run (e.g. EXTRA="-chem_share presence"); two
 # runs at a time, about 15 min on 2 cores with the defaults.
 # /usr/bin/python3 python/third_phase_table.py OUT_DIR prints the table.
 set -eu
@@ -29,9 +30,9 @@ run() {  # name options...
 }
 for gt in $gammas; do
   run "packing_g$gt" -scene packing -packing "$cloud" -radius "$radius" -model mdi \
-    -ts_max_steps "$steps" -series_interval $((steps / 6)) -output_interval 100000 -gamma_triple "$gt" &
+    -ts_max_steps "$steps" -series_interval $((steps / 6)) -output_interval 100000 -gamma_triple "$gt" ${EXTRA:-} &
   [ "${TWO_PARTICLE:-1}" = 0 ] ||
-    run "two_particle_g$gt" -model mdi -ts_max_time 0.02 -output_interval 100000 -gamma_triple "$gt" &
+    run "two_particle_g$gt" -model mdi -ts_max_time 0.02 -output_interval 100000 -gamma_triple "$gt" ${EXTRA:-} &
   wait
 done
 /usr/bin/python3 "$here/python/third_phase_table.py" "$out"

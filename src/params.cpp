@@ -63,6 +63,17 @@ std::vector<OptionSpec> pfsinter_option_table() {
       {"gamma_s", T::Real, "2", 1e-12, 1e6, "E_s0", "surface energy"},
       {"gamma_gb", T::Real, "1", 0, 1e6, "E_s0", "grain-boundary energy"},
       {"gamma_triple", T::Real, "10", 0, 1e9, "E_s0", "third-order obstacle coefficient"},
+      {"surface_gradient", T::Choice, "pairwise", 0, 0, "",
+       "gradient energy of the free surface: a term per grain-vapour pair (the paper), or one "
+       "for the solid as a whole (splitting a surface between grains then lowers no energy)",
+       {"pairwise", "solid"}},
+      {"ghost_support", T::Real, "1e-3", 0, 0.02, "",
+       "a grain below this in a cell and all its face neighbours may not grow there, by the "
+       "phase-field rate or by advective inflow (a ghost cannot start); 0: off, the paper"},
+      {"chem_share", T::Choice, "equal", 0, 0, "",
+       "the solid's chemical rate at a cell: shared equally by the active grains through lambda "
+       "(the paper), or by their phase fraction there (a grain absent or faint gets none of it)",
+       {"equal", "presence"}},
       {"chi", T::Real, "0.126", 1e-12, 1e6, "", "dc/dmu of the parabolic grand potentials"},
       {"tau_s", T::Real, "0.08", 1e-12, 1e12, "", "surface kinetic coefficient"},
       {"tau_gb", T::Real, "8", 1e-12, 1e12, "", "grain-boundary kinetic coefficient"},
@@ -296,6 +307,9 @@ Params read_params(const Options& o) {
   m.gamma_s = o.real("gamma_s");
   m.gamma_gb = o.real("gamma_gb");
   m.gamma_triple = o.real("gamma_triple");
+  m.chem_by_presence = o.choice("chem_share") == "presence";
+  m.solid_surface = o.choice("surface_gradient") == "solid";
+  m.ghost_support = o.real("ghost_support");
   m.chi = o.real("chi");
   m.tau_s = o.real("tau_s");
   m.tau_gb = o.real("tau_gb");

@@ -21,10 +21,11 @@ namespace {
 
 // A third grain stays off a free surface only above a bound on γ_t that grows with the
 // surface's μ (third_phase.hpp): said at start-up when the run is below it for the Gibbs–Thomson
-// μ of its smallest grain, because ghosts of other grains then grow on its free surfaces.
+// μ of its smallest grain and -ghost_support is off, because ghosts of other grains then grow on
+// its free surfaces (with it on they cannot start far from their grains).
 PetscErrorCode note_third_phase_bound(MPI_Comm comm, const Scene& scene, const ModelParams& m) {
   PetscFunctionBeginUser;
-  if (scene.grains.size() < 2) PetscFunctionReturn(0);
+  if (scene.grains.size() < 2 || m.ghost_support > 0) PetscFunctionReturn(0);
   double r_min = 1e300;
   for (const GrainSpec& g : scene.grains) r_min = std::min(r_min, g.radius);
   const double mu = m.gamma_s * (scene.dim - 1) / r_min, bound = model::third_phase_gamma_min(m, mu);

@@ -124,7 +124,9 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
   const double inv_dx = 1.0 / g.dx, inv_dx2 = inv_dx * inv_dx;
   std::vector<int> list(n);
   // Values of the listed phases at the cell and its (up to 6) face neighbours, the forces.
-  std::vector<double> vals(7 * static_cast<size_t>(n)), grad(n), force(n), rate(n), a_s(n);
+  std::vector<double> vals(7 * static_cast<size_t>(n)), grad(n), force(n), chem(n), rate(n), a_s(n),
+      scratch(4 * static_cast<size_t>(n)), sup(n);
+  std::vector<int> iscratch(2 * static_cast<size_t>(n));
   auto value = [&](PetscInt c, int a) {
     return a == model::kVapour ? w->ring[w->ring_index(c)].phi_v : u[c * dof + (a - 1)];
   };
@@ -181,24 +183,20 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
               pn[q] = v;
             }
             model::listed_forces(vals.data(), pn, f.count, list.data(), na, d0.mu, inv_dx, m,
-                                 grad.data(), force.data());
-            double lambda = 0;
-            for (int a = 0; a < na; ++a) lambda += force[a];
-            lambda /= na;
+                                 grad.data(), force.data(), chem.data());
+            model::listed_support(vals.data(), pn, f.count, na, sup.data());
+            model::listed_rates_supported(vals.data(), sup.data(), list.data(), na, force.data(),
+                                          chem.data(), m, rate.data(), scratch.data(),
+                                          iscratch.data());
             const double inv_te = 1.0 / (model::tau_listed(vals.data(), list.data(), na, m) * m.eps);
-            for (int a = 0; a < na; ++a) rate[a] = (force[a] - lambda) * inv_te;
+            for (int a = 0; a < na; ++a) rate[a] *= inv_te;
             flops += na * (18.0 * f.count + 45.0) + 10.0;
             if (advect) {
-              // Grains' advection outside λ; the vapour (derived) takes the opposite where it is
-              // active, else the grains' mean is removed so that Σφ stays 1.
-              bool vapour = false;
-              double mean = 0;
+              // Grains' advection outside λ (model::advective_rates_supported).
               int grains = 0;
+              a_s[0] = 0;
               for (int a = 0; a < na; ++a) {
-                if (model::is_vapour(list[a])) {
-                  vapour = true;
-                  continue;
-                }
+                if (model::is_vapour(list[a])) continue;
                 const int s = list[a] - 1;
                 // The slot's φ, and the solid moving with its grains: J = Σ h_s v_s (the
                 // excess form).
@@ -213,14 +211,13 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
                       return model::h_from_sums(sm, u[cc * dof + s]);
                     },
                     i, j, k, &a_s[a], &div_h);
-                mean += a_s[a];
                 ++grains;
                 dc -= div_h;
               }
-              if (!vapour && grains > 0) mean /= grains;
-              else mean = 0;
+              model::advective_rates_supported(sup.data(), list.data(), na, a_s.data(), m,
+                                               scratch.data(), iscratch.data());
               for (int a = 0; a < na; ++a)
-                if (!model::is_vapour(list[a])) rate[a] -= a_s[a] - mean;
+                if (!model::is_vapour(list[a])) rate[a] += scratch[a];
               flops += 60.0 * grains;
             }
           }

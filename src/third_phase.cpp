@@ -21,9 +21,10 @@ double third_phase_drive(const ModelParams& m, double mu, double offset) {
     const double pc[3] = {1 - grain[i], grain[i], 0};
     const double lo[3] = {1 - grain[i - 1], grain[i - 1], 0}, hi[3] = {1 - grain[i + 1], grain[i + 1], 0};
     const double* pn[2] = {lo, hi};
-    double scratch[3], force[3];
-    listed_forces(pc, pn, 2, list, 3, mu, 1.0 / m.dx, m, scratch, force);
-    worst = std::max(worst, force[2] - (force[0] + force[1] + force[2]) / 3.0);
+    double scratch[3], force[3], chem[3], rate[3];
+    listed_forces(pc, pn, 2, list, 3, mu, 1.0 / m.dx, m, scratch, force, chem);
+    listed_rates(pc, list, 3, force, chem, m, rate);
+    worst = std::max(worst, rate[2]);
   }
   return worst;
 }

@@ -204,21 +204,31 @@ inline double tau(const double* phi, const int* list, int nlist, const ModelPara
 // Gradient energy of one cell face, a_f = Σ_{a<b} γ_ab q_ab², with the face-averaged φ̄ and
 // the face-normal difference g = (φ_n − φ_c)/Δx; q_ab = φ̄_a g_b − φ̄_b g_a. Summed over all
 // faces (each standing for one cell volume) it discretises ∫ Σ γ |q|² dV.
+// With m.solid_surface the grain–vapour pairs are one term γ_s q_SV², S = Σ grains (§2.1).
 inline double face_energy(const double* pc, const double* pn, int n, double dx,
                           const ModelParams& m) {
-  double e = 0;
+  double e = 0, mS = 0, gS = 0;
   for (int a = 0; a < n; ++a)
     for (int b = a + 1; b < n; ++b) {
+      if (m.solid_surface && is_vapour(a)) continue;
       const double q = 0.5 * (pc[a] + pn[a]) * (pn[b] - pc[b]) / dx -
                        0.5 * (pc[b] + pn[b]) * (pn[a] - pc[a]) / dx;
       e += pair_gamma(m, a, b) * q * q;
     }
-  return e;
+  if (!m.solid_surface) return e;
+  for (int a = 1; a < n; ++a) mS += 0.5 * (pc[a] + pn[a]), gS += (pn[a] - pc[a]) / dx;
+  const double q = mS * (pn[0] - pc[0]) / dx - 0.5 * (pc[0] + pn[0]) * gS;
+  return e + m.gamma_s * q * q;
 }
 // ∂a_f/∂φ_{c,a} for the phases in `list` (phases zero on both sides contribute nothing),
 // added to grad[a]. Exact derivative of face_energy with respect to the cell-c values.
 inline void face_energy_grad_add(const double* pc, const double* pn, const int* list, int nlist,
                                  double dx, const ModelParams& m, double* grad) {
+  // The solid's face mean and difference (listed grains) for m.solid_surface.
+  double mS = 0, gS = 0;
+  for (int j = 0; j < nlist; ++j)
+    if (!is_vapour(list[j])) mS += 0.5 * (pc[list[j]] + pn[list[j]]), gS += (pn[list[j]] - pc[list[j]]) / dx;
+  const double mV = 0.5 * (pc[kVapour] + pn[kVapour]), gV = (pn[kVapour] - pc[kVapour]) / dx;
   for (int i = 0; i < nlist; ++i) {
     const int a = list[i];
     const double ma = 0.5 * (pc[a] + pn[a]), ga = (pn[a] - pc[a]) / dx;
@@ -226,9 +236,15 @@ inline void face_energy_grad_add(const double* pc, const double* pn, const int* 
     for (int j = 0; j < nlist; ++j) {
       if (j == i) continue;
       const int b = list[j];
+      if (m.solid_surface && (is_vapour(a) || is_vapour(b))) continue;
       const double mb = 0.5 * (pc[b] + pn[b]), gb = (pn[b] - pc[b]) / dx;
       const double q = ma * gb - mb * ga;
       d += 2.0 * pair_gamma(m, a, b) * q * (0.5 * gb + mb / dx);
+    }
+    if (m.solid_surface) {
+      const double q = mS * gV - mV * gS;  // q_SV
+      d += is_vapour(a) ? -2.0 * m.gamma_s * q * (0.5 * gS + mS / dx)
+                        : 2.0 * m.gamma_s * q * (0.5 * gV + mV / dx);
     }
     grad[a] += d;
   }
@@ -300,6 +316,18 @@ inline void face_grad_add_listed(const double* pc, const double* pn, const int* 
   }
   const double mv = 0.5 * (pc[0] + pn[0]), gv = (pn[0] - pc[0]) * inv_dx;
   const double pv = 0.5 * gv + mv * inv_dx;
+  if (m.solid_surface) {
+    // One surface pair, the solid S = Σ grains and the vapour: q_SV = m_S g_V − m_V g_S.
+    double mS = 0, gS = 0;
+    for (int i = 1; i < n; ++i) mS += 0.5 * (pc[i] + pn[i]), gS += (pn[i] - pc[i]) * inv_dx;
+    const double q = mS * gv - mv * gS;
+    grad[0] -= two_s * q * (0.5 * gS + mS * inv_dx);
+    for (int i = 1; i < n; ++i) {
+      const double mi = 0.5 * (pc[i] + pn[i]), gi = (pn[i] - pc[i]) * inv_dx;
+      grad[i] += two_gb * (mi * P - gi * Q) + two_s * q * pv;
+    }
+    return;
+  }
   grad[0] += two_s * (mv * P - gv * Q);
   for (int i = 1; i < n; ++i) {
     const double mi = 0.5 * (pc[i] + pn[i]), gi = (pn[i] - pc[i]) * inv_dx;
@@ -340,9 +368,10 @@ inline double chem_force_value(double pa, bool vapour, const CellSums& c) {
 // Forces −δΩ/δφ (before λ) of the listed phases at one cell: its values pc and the values of
 // its nf face neighbours pn[q], all aligned with the list; μ the cell's chemical potential.
 // `grad` is scratch of n doubles. The same forces as the pairwise cell_forces (rhs.hpp).
+// With `chem` non-null its chemical part −Σ_b ψ_b ∂h_b/∂φ_a goes there too (listed_rates).
 inline void listed_forces(const double* pc, const double* const* pn, int nf, const int* list, int n,
                           double mu, double inv_dx, const ModelParams& m, double* grad,
-                          double* force) {
+                          double* force, double* chem = nullptr) {
   for (int i = 0; i < n; ++i) grad[i] = 0.0;
   for (int q = 0; q < nf; ++q) face_grad_add_listed(pc, pn[q], list, n, inv_dx, m, grad);
   const CellSums sums = cell_sums_values(pc, list, n, m, mu);
@@ -350,8 +379,116 @@ inline void listed_forces(const double* pc, const double* const* pn, int nf, con
   const double phi_v = v ? pc[0] : 0.0, inv_eps = 1.0 / m.eps;
   for (int i = 0; i < n; ++i) {
     const bool vi = is_vapour(list[i]);
-    force[i] = -m.eps * grad[i] - dw_value(pc[i], vi, phi_v, sums, m) * inv_eps -
-               chem_force_value(pc[i], vi, sums);
+    const double fc = -chem_force_value(pc[i], vi, sums);
+    force[i] = -m.eps * grad[i] - dw_value(pc[i], vi, phi_v, sums, m) * inv_eps + fc;
+    if (chem) chem[i] = fc;
+  }
+}
+
+// The rates τε ∂φ/∂t = f − λ of the listed phases (vapour first when listed), λ the mean of f
+// over the list (§3.2). With m.chem_by_presence the chemical part is shared differently
+// (§3.2, [choice] -chem_share): the vapour keeps its chemical rate, so the solid as a whole
+// forms or vanishes exactly as with λ, but the grains take the solid's part in proportion to
+// their φ at the cell instead of equally. Every grain has the same ψ, so the chemistry only
+// decides how much solid forms, not which grain: a grain absent from a surface (φ = 0) gets
+// none of it and a faint one (a ghost) grows no faster, relatively, than the solid it sits on.
+// The rates sum to zero either way. `chem` is the chemical part of `force` (listed_forces).
+inline void listed_rates(const double* pc, const int* list, int n, const double* force,
+                         const double* chem, const ModelParams& m, double* rate) {
+  double lambda = 0;
+  for (int i = 0; i < n; ++i) lambda += force[i];
+  lambda /= n;
+  if (!m.chem_by_presence) {
+    for (int i = 0; i < n; ++i) rate[i] = force[i] - lambda;
+    return;
+  }
+  double lc = 0, solid = 0;
+  for (int i = 0; i < n; ++i) lc += chem[i];
+  lc /= n;
+  // The interface part as with λ; the grains' chemical total, and their Σφ at the cell.
+  double total = 0;
+  for (int i = 0; i < n; ++i) {
+    rate[i] = (force[i] - chem[i]) - (lambda - lc);
+    if (is_vapour(list[i])) {
+      rate[i] += chem[i] - lc;
+    } else {
+      total += chem[i] - lc;
+      solid += pc[i];
+    }
+  }
+  // No grain at the cell: every chemical force vanishes there (∂h = 0 at a pure phase), so
+  // `total` is 0 and nothing is lost by giving the grains none.
+  if (solid <= 0) return;
+  const double share = total / solid;
+  for (int i = 0; i < n; ++i)
+    if (!is_vapour(list[i])) rate[i] += share * pc[i];
+}
+
+// A listed phase's support at a cell: its largest φ over the cell (pc) and its nf face
+// neighbours (pn[q]), all aligned with the list (-ghost_support, §3.2).
+inline void listed_support(const double* pc, const double* const* pn, int nf, int n, double* sup) {
+  for (int i = 0; i < n; ++i) {
+    double v = pc[i];
+    for (int q = 0; q < nf; ++q) v = pn[q][i] > v ? pn[q][i] : v;
+    sup[i] = v;
+  }
+}
+
+// listed_rates with -ghost_support Θ > 0 (§3.2, [choice]): a grain whose support `sup` is below
+// Θ may not grow at the cell: where its rate would be positive it is held at 0 and λ is taken
+// over the others (repeated until none is held anew). Where a grain's own profile can advance,
+// its next cell inwards holds more than Θ (for Θ well below the profile's first cell, 0.025 at
+// ε = 4Δx), so interfaces move as before; what cannot start is a faint haze of a grain far from
+// where it is (a ghost). `scratch` holds 4n doubles, `iscratch` 2n ints.
+inline void listed_rates_supported(const double* pc, const double* sup, const int* list, int n,
+                                   const double* force, const double* chem,
+                                   const ModelParams& m, double* rate, double* scratch,
+                                   int* iscratch) {
+  listed_rates(pc, list, n, force, chem, m, rate);
+  if (m.ghost_support <= 0) return;
+  double *kp = scratch, *kf = scratch + n, *kc = scratch + 2 * n, *kr = scratch + 3 * n;
+  int *held = iscratch, *kl = iscratch + n;
+  for (int i = 0; i < n; ++i) held[i] = 0;
+  for (;;) {
+    bool changed = false;
+    for (int i = 0; i < n; ++i)
+      if (!held[i] && !is_vapour(list[i]) && rate[i] > 0 && sup[i] < m.ghost_support)
+        held[i] = 1, changed = true;
+    if (!changed) return;
+    int k = 0;
+    for (int i = 0; i < n; ++i)
+      if (!held[i]) kp[k] = pc[i], kf[k] = force[i], kc[k] = chem[i], kl[k++] = list[i];
+    listed_rates(kp, kl, k, kf, kc, m, kr);
+    k = 0;
+    for (int i = 0; i < n; ++i) rate[i] = held[i] ? 0.0 : kr[k++];
+  }
+}
+
+// The grains' advective rates −(A_a − Ā) of §3.4 (a_s: A_a = ∇·(v_aφ_a) of each listed grain;
+// the vapour's entry is ignored): Ā = 0 where the vapour is listed (it takes the opposite), else
+// the grains' mean so that Σφ stays 1. With -ghost_support the support rule holds here too: a
+// grain below Θ receives no inflow (the leading edge of a moving grain has its foot cell behind
+// it; what is held is the geometric haze an upwind flux spreads ahead of traces), and without
+// vapour Ā is over the others. `held` is scratch of n ints.
+inline void advective_rates_supported(const double* sup, const int* list, int n, const double* a_s,
+                                      const ModelParams& m, double* out, int* held) {
+  const bool vapour = n > 0 && is_vapour(list[0]);
+  for (int i = 0; i < n; ++i) held[i] = is_vapour(list[i]);
+  for (;;) {
+    double mean = 0;
+    int k = 0;
+    if (!vapour) {
+      for (int i = 0; i < n; ++i)
+        if (!held[i]) mean += a_s[i], ++k;
+      mean = k > 0 ? mean / k : 0.0;
+    }
+    bool changed = false;
+    for (int i = 0; i < n; ++i) {
+      out[i] = held[i] ? 0.0 : -(a_s[i] - mean);
+      if (!held[i] && m.ghost_support > 0 && out[i] > 0 && sup[i] < m.ghost_support)
+        held[i] = 1, changed = true;
+    }
+    if (!changed) return;
   }
 }
 

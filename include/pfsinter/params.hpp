@@ -16,6 +16,9 @@ struct ModelParams {
   double gamma_s = 2.0;       // surface energy γ_αV
   double gamma_gb = 1.0;      // grain-boundary energy γ_αβ
   double gamma_triple = 10.0; // third-order obstacle γ_αβδ (suppresses ghost phases)
+  bool solid_surface = false;     // one gradient term γ_s|q_SV|² for the solid's surface (§2.1)
+  bool chem_by_presence = false;  // the solid's chemical rate goes to the grains by φ (§3.2)
+  double ghost_support = 1e-3;    // a grain below this in a cell's stencil may not grow (§3.2)
   double chi = 0.126;         // ∂c/∂μ of the parabolic grand potentials
   double tau_s = 0.08;        // surface kinetic coefficient τ_αV
   double tau_gb = 8.0;        // grain-boundary kinetic coefficient τ_αβ

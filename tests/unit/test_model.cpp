@@ -161,6 +161,55 @@ TEST(GradientEnergy, FaceGradientMatchesFiniteDifference) {
   }
 }
 
+TEST(GradientEnergy, ListedGradientIsTheDerivativeForBothSurfaceForms) {
+  // face_grad_add_listed (the sweep's O(n) form) against finite differences of face_energy,
+  // with the vapour listed and not, for -surface_gradient pairwise and solid.
+  std::mt19937 rng(11);
+  for (const bool solid : {false, true})
+    for (const bool vapour : {true, false}) {
+      ModelParams m = defaults();
+      m.solid_surface = solid;
+      const int n = 5;
+      auto pc = simplex_point(rng, n), pn = simplex_point(rng, n);
+      if (!vapour) {  // a grain-only face: the vapour is zero on both sides
+        pc[0] = pn[0] = 0;
+        double sc = 0, sn = 0;
+        for (int a = 1; a < n; ++a) sc += pc[a], sn += pn[a];
+        for (int a = 1; a < n; ++a) pc[a] /= sc, pn[a] /= sn;
+      }
+      const int all[5] = {0, 1, 2, 3, 4};
+      const int* list = vapour ? all : all + 1;
+      const int nl = vapour ? n : n - 1;
+      std::vector<double> vc(nl), vn(nl), grad(nl, 0.0), dense(n, 0.0);
+      for (int i = 0; i < nl; ++i) vc[i] = pc[list[i]], vn[i] = pn[list[i]];
+      face_grad_add_listed(vc.data(), vn.data(), list, nl, 10.0, m, grad.data());
+      face_energy_grad_add(pc.data(), pn.data(), list, nl, 0.1, m, dense.data());
+      for (int i = 0; i < nl; ++i) {
+        const int a = list[i];
+        const double fd = central_diff(pc, a, [&](const std::vector<double>& q) {
+          return face_energy(q.data(), pn.data(), n, 0.1, m);
+        });
+        EXPECT_NEAR(grad[i], fd, 1e-6 * (1 + std::fabs(fd))) << "solid " << solid << " a " << a;
+        EXPECT_NEAR(dense[a], fd, 1e-6 * (1 + std::fabs(fd))) << "solid " << solid << " a " << a;
+      }
+    }
+}
+
+TEST(GradientEnergy, SolidSurfaceGainsNothingFromSplittingAGrain) {
+  // A grain–vapour face, and the same solid split between two grains in the ratio 0.9 : 0.1:
+  // the pairwise form's energy falls by the split (2r(1 − r) of it), the reason a second grain
+  // creeps onto a free surface (docs/validation.md); the solid form's stays the same.
+  const double pc[2] = {0.7, 0.3}, pn[2] = {0.4, 0.6};  // vapour, grain
+  const double r = 0.1;
+  const double sc[3] = {0.7, 0.3 * (1 - r), 0.3 * r}, sn[3] = {0.4, 0.6 * (1 - r), 0.6 * r};
+  ModelParams m = defaults();
+  const double one = face_energy(pc, pn, 2, 0.1, m);
+  EXPECT_NEAR(face_energy(sc, sn, 3, 0.1, m), one * (1 - 2 * r * (1 - r)), 1e-9 * one);
+  m.solid_surface = true;
+  EXPECT_NEAR(face_energy(pc, pn, 2, 0.1, m), one, 1e-12 * one);
+  EXPECT_NEAR(face_energy(sc, sn, 3, 0.1, m), one, 1e-12 * one);
+}
+
 TEST(Profile, AnalyticWidthAndEnergy) {
   // ∫ 4φ(1−φ) dx = π²ε/8 and ε γ φ'² + (16γ/π²ε) φ(1−φ) integrates to γ.
   const double eps = 0.4, gam = 2.0, L = M_PI * M_PI * eps / 8;
@@ -233,4 +282,143 @@ TEST(ThirdPhase, TheBoundRisesByEpsTimesCeqPerUnitMu) {
   EXPECT_NEAR((g5 - g0) / 5.0, m.eps * m.c_solid_eq, 1e-3 * m.eps * m.c_solid_eq);
   EXPECT_LT(third_phase_gamma_min(m, 20.0), 20.0);
   EXPECT_GT(third_phase_gamma_min(m, 2.0), m.gamma_triple);  // two particles at R = 10: μ ≈ 2
+}
+
+// -chem_share presence (listed_rates, docs/model.md §3.2): the chemistry decides how much solid
+// forms at a cell, the grains' φ decide which grain it joins.
+namespace {
+struct NeckCell {  // vapour, two grains and a zero third, with made-up forces
+  int list[4] = {kVapour, 1, 2, 3};
+  double pc[4] = {0.3, 0.5, 0.2, 0.0};
+  double force[4] = {1.5, -0.7, 0.4, 2.0};
+  double chem[4] = {0.9, -0.3, -0.2, 0.6};
+};
+}  // namespace
+
+TEST(ChemShare, EqualIsTheMeanOverTheList) {
+  const ModelParams m = defaults();
+  ASSERT_FALSE(m.chem_by_presence);
+  NeckCell c;
+  double rate[4];
+  listed_rates(c.pc, c.list, 4, c.force, c.chem, m, rate);
+  const double mean = (1.5 - 0.7 + 0.4 + 2.0) / 4;
+  for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(rate[i], c.force[i] - mean);
+}
+
+TEST(ChemShare, PresenceKeepsTheSolidTotalAndSplitsItByPhi) {
+  ModelParams m = defaults();
+  NeckCell c;
+  double equal[4], presence[4];
+  listed_rates(c.pc, c.list, 4, c.force, c.chem, m, equal);
+  m.chem_by_presence = true;
+  listed_rates(c.pc, c.list, 4, c.force, c.chem, m, presence);
+  // The vapour's rate, hence the solid's total, is the same; the rates sum to zero.
+  EXPECT_NEAR(presence[0], equal[0], 1e-15);
+  EXPECT_NEAR(presence[0] + presence[1] + presence[2] + presence[3], 0.0, 1e-15);
+  // The absent grain gets its interface part only: f − χ − mean(f − χ).
+  const double mean_int = (0.6 - 0.4 + 0.6 + 1.4) / 4;
+  EXPECT_NEAR(presence[3], (2.0 - 0.6) - mean_int, 1e-15);
+  // The present grains' chemical shares are in the ratio of their φ (0.5 : 0.2).
+  const double share1 = presence[1] - ((-0.7 + 0.3) - mean_int),
+               share2 = presence[2] - ((0.4 + 0.2) - mean_int);
+  EXPECT_NEAR(share1 / share2, 0.5 / 0.2, 1e-12);
+  const double lc = (0.9 - 0.3 - 0.2 + 0.6) / 4;
+  EXPECT_NEAR(share1 + share2, (-0.3 - lc) + (-0.2 - lc) + (0.6 - lc), 1e-15);
+}
+
+TEST(ChemShare, PresenceMakesTheThirdPhaseBoundIndependentOfMu) {
+  // A grain at φ = 0 gets no chemical drive, so what holds it off a free surface is the same
+  // at every μ: γ_0 of the flat interface, below the default γ_t = 10.
+  ModelParams m = defaults();
+  const double g0 = third_phase_gamma_min(m, 0.0);
+  m.chem_by_presence = true;
+  EXPECT_NEAR(third_phase_gamma_min(m, 0.0), g0, 1e-6 * g0);
+  EXPECT_NEAR(third_phase_gamma_min(m, 20.0), g0, 1e-6 * g0);
+  EXPECT_LT(g0, m.gamma_triple);
+  for (const double mu : {-20.0, 5.0, 20.0}) EXPECT_LT(third_phase_drive(m, mu, 0.5), 0.0);
+}
+
+// -ghost_support (listed_rates_supported, docs/model.md §3.2): a grain may not start where its
+// stencil holds less than Θ of it.
+namespace {
+struct SupportCell {  // vapour, a grain, a faint third grain; two face neighbours
+  int list[3] = {kVapour, 1, 2};
+  double pc[3] = {0.6, 0.4, 2e-4};
+  double lo[3] = {0.8, 0.2, 1e-4}, hi[3] = {0.4, 0.6, 5e-4};
+  double force[3] = {-1.0, 0.5, 3.0};  // the third grain would grow: 3 − mean > 0
+  double chem[3] = {0.0, 0.0, 0.0};
+};
+}  // namespace
+
+TEST(GhostSupport, AFaintGrainIsHeldAndLambdaTakesTheOthers) {
+  ModelParams m = defaults();
+  m.ghost_support = 1e-3;
+  SupportCell c;
+  const double* pn[2] = {c.lo, c.hi};
+  double rate[3], scratch[12], sup[3];
+  int iscratch[6];
+  listed_support(c.pc, pn, 2, 3, sup);
+  EXPECT_EQ(sup[2], 5e-4);
+  listed_rates_supported(c.pc, sup, c.list, 3, c.force, c.chem, m, rate, scratch, iscratch);
+  EXPECT_EQ(rate[2], 0.0);
+  EXPECT_DOUBLE_EQ(rate[0], -1.0 - (-1.0 + 0.5) / 2);  // λ over the vapour and the grain
+  EXPECT_DOUBLE_EQ(rate[1], 0.5 - (-1.0 + 0.5) / 2);
+  // Support at Θ (a neighbour holds 1e-3): the rates of listed_rates, unchanged.
+  c.hi[2] = 1e-3;
+  double plain[3];
+  listed_support(c.pc, pn, 2, 3, sup);
+  listed_rates_supported(c.pc, sup, c.list, 3, c.force, c.chem, m, rate, scratch, iscratch);
+  listed_rates(c.pc, c.list, 3, c.force, c.chem, m, plain);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(rate[i], plain[i]);
+  EXPECT_GT(rate[2], 0.0);
+}
+
+TEST(GhostSupport, AFaintGrainMayStillShrinkAndZeroTurnsItOff) {
+  ModelParams m = defaults();
+  m.ghost_support = 1e-3;
+  SupportCell c;
+  c.force[2] = -3.0;  // now it decays: nothing is held
+  const double* pn[2] = {c.lo, c.hi};
+  double rate[3], plain[3], scratch[12], sup[3];
+  int iscratch[6];
+  listed_support(c.pc, pn, 2, 3, sup);
+  listed_rates_supported(c.pc, sup, c.list, 3, c.force, c.chem, m, rate, scratch, iscratch);
+  listed_rates(c.pc, c.list, 3, c.force, c.chem, m, plain);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(rate[i], plain[i]);
+  EXPECT_LT(rate[2], 0.0);
+  c.force[2] = 3.0;
+  m.ghost_support = 0;
+  listed_rates_supported(c.pc, sup, c.list, 3, c.force, c.chem, m, rate, scratch, iscratch);
+  listed_rates(c.pc, c.list, 3, c.force, c.chem, m, plain);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(rate[i], plain[i]);
+  EXPECT_GT(rate[2], 0.0);
+}
+
+TEST(GhostSupport, AdvectionBringsNoInflowToAFaintGrain) {
+  // A GB cell without vapour: grains 1 and 2 present, grain 3 a trace (support 1e-5) that an
+  // upwind flux would feed (A_3 < Ā). Held, and Ā over the other two keeps Σ rates = 0.
+  ModelParams m = defaults();
+  m.ghost_support = 1e-3;
+  const int list[3] = {1, 2, 3};
+  const double sup[3] = {0.9, 0.6, 1e-5}, a_s[3] = {0.3, -0.1, -0.5};
+  double out[3];
+  int held[3];
+  advective_rates_supported(sup, list, 3, a_s, m, out, held);
+  EXPECT_EQ(out[2], 0.0);
+  EXPECT_DOUBLE_EQ(out[0], -(0.3 - 0.1));
+  EXPECT_DOUBLE_EQ(out[1], -(-0.1 - 0.1));
+  EXPECT_NEAR(out[0] + out[1] + out[2], 0.0, 1e-15);
+  // Off: the mean over all three, the trace fed.
+  m.ghost_support = 0;
+  advective_rates_supported(sup, list, 3, a_s, m, out, held);
+  const double mean = (0.3 - 0.1 - 0.5) / 3;
+  for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(out[i], -(a_s[i] - mean));
+  EXPECT_GT(out[2], 0.0);
+  // With the vapour listed it takes the opposite: no mean, and an outflow is never held.
+  const int lv[3] = {kVapour, 1, 2};
+  const double sv[3] = {0.5, 0.5, 1e-5}, av[3] = {0.0, 0.2, 0.4};
+  m.ghost_support = 1e-3;
+  advective_rates_supported(sv, lv, 3, av, m, out, held);
+  EXPECT_DOUBLE_EQ(out[1], -0.2);
+  EXPECT_DOUBLE_EQ(out[2], -0.4);
 }

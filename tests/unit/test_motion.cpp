@@ -259,8 +259,18 @@ TEST(GbMeasure, VapourMaxKeepsTheCellsInsideTheSolid) {
 
 // The response's advection (mdi_absorption.cpp) is the right-hand side's: χ dμ/dt from
 // advection_mu_rate equals ċ − Σ ∂h_S/∂φ_a φ̇_a of rhs(with velocities) − rhs(without).
-TEST(Absorption, ResponseAdvectionIsTheRhsAdvection) {
+// With the support rule (-ghost_support, on by default) the RHS holds the inflow of a grain
+// into cells where it is a trace below Θ, which the linear response does not: equal to 1e-10
+// with the rule off, and within Θ of the largest rate with it on (the held inflow is a trace's).
+namespace {
+void response_against_rhs(double ghost_support, double tol);
+}
+TEST(Absorption, ResponseAdvectionIsTheRhsAdvection) { response_against_rhs(0.0, 1e-10); }
+TEST(Absorption, TheSupportRuleMovesTheRhsAdvectionByATrace) { response_against_rhs(1e-3, 1e-3); }
+namespace {
+void response_against_rhs(double ghost_support, double tol) {
   PairState st(-0.05);
+  st.m.ghost_support = ghost_support;
   MotionParams mp;
   mp.model = MotionModel::Imposed;
   GrainMotion motion(PETSC_COMM_WORLD, mp);
@@ -305,12 +315,13 @@ TEST(Absorption, ResponseAdvectionIsTheRhsAdvection) {
   VecRestoreArrayRead(F1, &f);
   VecRestoreArrayRead(r, &rr);
   EXPECT_GT(scale, 1.0);
-  EXPECT_LT(worst, 1e-10 * scale);
+  EXPECT_LT(worst, tol * scale);
   VecDestroy(&F0);
   VecDestroy(&F1);
   VecDestroy(&r);
   DMDestroy(&dm1);
 }
+}  // namespace
 
 // The one-pass grain sweep gives the integrals of gb_contacts (the reference, cell by cell):
 // V, the GB mean of μ, the jump l0 Σ w μ n̂ / V and the mean normal; and gb_response the GB
