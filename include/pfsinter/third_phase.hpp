@@ -3,7 +3,9 @@
 // cell next to one that holds it; λ then shares the interface's driving force with it, and the
 // obstacle's triple term γ_t φ_aφ_bφ_c is what holds it at 0. Below a bound that grows with μ
 // (a supersaturated surface drives solid of any grain) the third grain grows: at R ≤ 8 voxels
-// "ghosts" of every grain spread over every free surface of a packing within tens of steps.
+// "ghosts" of every grain spread over every free surface of a packing within tens of steps
+// unless the support rule (-ghost_support, default on; model.hpp listed_rates_supported)
+// keeps a grain from starting where it is absent. The drive here is the rule-free one.
 #pragma once
 #include "pfsinter/params.hpp"
 
