@@ -347,6 +347,16 @@ struct SupportCell {  // vapour, a grain, a faint third grain; two face neighbou
   double lo[3] = {0.8, 0.2, 1e-4}, hi[3] = {0.4, 0.6, 5e-4};
   double force[3] = {-1.0, 0.5, 3.0};  // the third grain would grow: 3 − mean > 0
   double chem[3] = {0.0, 0.0, 0.0};
+  double sup[3] = {0, 0, 0};
+  // The rule's rates (support from the neighbours) and listed_rates' without it.
+  void rates(const ModelParams& m, double* rate) {
+    const double* pn[2] = {lo, hi};
+    double scratch[12];
+    int iscratch[6];
+    listed_support(pc, pn, 2, 3, sup);
+    listed_rates_supported(pc, sup, list, 3, force, chem, m, rate, scratch, iscratch);
+  }
+  void plain(const ModelParams& m, double* rate) const { listed_rates(pc, list, 3, force, chem, m, rate); }
 };
 }  // namespace
 
@@ -354,21 +364,16 @@ TEST(GhostSupport, AFaintGrainIsHeldAndLambdaTakesTheOthers) {
   ModelParams m = defaults();
   m.ghost_support = 1e-3;
   SupportCell c;
-  const double* pn[2] = {c.lo, c.hi};
-  double rate[3], scratch[12], sup[3];
-  int iscratch[6];
-  listed_support(c.pc, pn, 2, 3, sup);
-  EXPECT_EQ(sup[2], 5e-4);
-  listed_rates_supported(c.pc, sup, c.list, 3, c.force, c.chem, m, rate, scratch, iscratch);
+  double rate[3], plain[3];
+  c.rates(m, rate);
+  EXPECT_EQ(c.sup[2], 5e-4);
   EXPECT_EQ(rate[2], 0.0);
   EXPECT_DOUBLE_EQ(rate[0], -1.0 - (-1.0 + 0.5) / 2);  // λ over the vapour and the grain
   EXPECT_DOUBLE_EQ(rate[1], 0.5 - (-1.0 + 0.5) / 2);
   // Support at Θ (a neighbour holds 1e-3): the rates of listed_rates, unchanged.
   c.hi[2] = 1e-3;
-  double plain[3];
-  listed_support(c.pc, pn, 2, 3, sup);
-  listed_rates_supported(c.pc, sup, c.list, 3, c.force, c.chem, m, rate, scratch, iscratch);
-  listed_rates(c.pc, c.list, 3, c.force, c.chem, m, plain);
+  c.rates(m, rate);
+  c.plain(m, plain);
   for (int i = 0; i < 3; ++i) EXPECT_EQ(rate[i], plain[i]);
   EXPECT_GT(rate[2], 0.0);
 }
@@ -378,18 +383,15 @@ TEST(GhostSupport, AFaintGrainMayStillShrinkAndZeroTurnsItOff) {
   m.ghost_support = 1e-3;
   SupportCell c;
   c.force[2] = -3.0;  // now it decays: nothing is held
-  const double* pn[2] = {c.lo, c.hi};
-  double rate[3], plain[3], scratch[12], sup[3];
-  int iscratch[6];
-  listed_support(c.pc, pn, 2, 3, sup);
-  listed_rates_supported(c.pc, sup, c.list, 3, c.force, c.chem, m, rate, scratch, iscratch);
-  listed_rates(c.pc, c.list, 3, c.force, c.chem, m, plain);
+  double rate[3], plain[3];
+  c.rates(m, rate);
+  c.plain(m, plain);
   for (int i = 0; i < 3; ++i) EXPECT_EQ(rate[i], plain[i]);
   EXPECT_LT(rate[2], 0.0);
-  c.force[2] = 3.0;
+  c.force[2] = 3.0;  // it would grow, but the rule is off
   m.ghost_support = 0;
-  listed_rates_supported(c.pc, sup, c.list, 3, c.force, c.chem, m, rate, scratch, iscratch);
-  listed_rates(c.pc, c.list, 3, c.force, c.chem, m, plain);
+  c.rates(m, rate);
+  c.plain(m, plain);
   for (int i = 0; i < 3; ++i) EXPECT_EQ(rate[i], plain[i]);
   EXPECT_GT(rate[2], 0.0);
 }
