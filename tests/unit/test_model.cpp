@@ -356,7 +356,14 @@ struct SupportCell {  // vapour, a grain, a faint third grain; two face neighbou
     listed_support(pc, pn, 2, 3, sup);
     listed_rates_supported(pc, sup, list, 3, force, chem, m, rate, scratch, iscratch);
   }
-  void plain(const ModelParams& m, double* rate) const { listed_rates(pc, list, 3, force, chem, m, rate); }
+  // Where the rule holds nothing its rates are listed_rates' to the bit; the third grain's.
+  double unchanged(const ModelParams& m) {
+    double rate[3], plain[3];
+    rates(m, rate);
+    listed_rates(pc, list, 3, force, chem, m, plain);
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(rate[i], plain[i]) << i;
+    return rate[2];
+  }
 };
 }  // namespace
 
@@ -364,7 +371,7 @@ TEST(GhostSupport, AFaintGrainIsHeldAndLambdaTakesTheOthers) {
   ModelParams m = defaults();
   m.ghost_support = 1e-3;
   SupportCell c;
-  double rate[3], plain[3];
+  double rate[3];
   c.rates(m, rate);
   EXPECT_EQ(c.sup[2], 5e-4);
   EXPECT_EQ(rate[2], 0.0);
@@ -372,10 +379,7 @@ TEST(GhostSupport, AFaintGrainIsHeldAndLambdaTakesTheOthers) {
   EXPECT_DOUBLE_EQ(rate[1], 0.5 - (-1.0 + 0.5) / 2);
   // Support at Θ (a neighbour holds 1e-3): the rates of listed_rates, unchanged.
   c.hi[2] = 1e-3;
-  c.rates(m, rate);
-  c.plain(m, plain);
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(rate[i], plain[i]);
-  EXPECT_GT(rate[2], 0.0);
+  EXPECT_GT(c.unchanged(m), 0.0);
 }
 
 TEST(GhostSupport, AFaintGrainMayStillShrinkAndZeroTurnsItOff) {
@@ -383,17 +387,10 @@ TEST(GhostSupport, AFaintGrainMayStillShrinkAndZeroTurnsItOff) {
   m.ghost_support = 1e-3;
   SupportCell c;
   c.force[2] = -3.0;  // now it decays: nothing is held
-  double rate[3], plain[3];
-  c.rates(m, rate);
-  c.plain(m, plain);
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(rate[i], plain[i]);
-  EXPECT_LT(rate[2], 0.0);
+  EXPECT_LT(c.unchanged(m), 0.0);
   c.force[2] = 3.0;  // it would grow, but the rule is off
   m.ghost_support = 0;
-  c.rates(m, rate);
-  c.plain(m, plain);
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(rate[i], plain[i]);
-  EXPECT_GT(rate[2], 0.0);
+  EXPECT_GT(c.unchanged(m), 0.0);
 }
 
 TEST(GhostSupport, AdvectionBringsNoInflowToAFaintGrain) {
