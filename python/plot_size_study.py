@@ -7,8 +7,10 @@ usage: /usr/bin/python3 python/plot_size_study.py OUT_DIR [IMG_DIR [PREFIX]]
 OUT_DIR holds runs named <n>_<model> or <n>_r<R>_<model> (n grains, R the radius in voxels;
 model mdi, advmu or do). Prints one markdown row per run: how far it got (steps, time), its
 cells and wall time, density at the start and the end, its change, and the label-field
-contacts and coordination at the start and the end. Figures: IMG_DIR/PREFIX_density.png and
-PREFIX_coordination.png (PREFIX default size_study).
+contacts and coordination at the start and the end, and the inner box's linear shrinkage
+(box_strain); then, at the earliest time every run reached, each run's density change and box
+strain (the sizes compared at one time). Figures: IMG_DIR/PREFIX_density.png,
+PREFIX_box_strain.png and PREFIX_coordination.png (PREFIX default size_study).
 """
 import glob
 import os
@@ -61,16 +63,29 @@ def name(n, r, model):
 
 def table(found):
     print("| grains | R | model | cells | steps | time reached | wall [s] | density t=0 | density end | "
-          "change | contacts t=0 → end | coordination t=0 → end (inner grains) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "change | box strain end | contacts t=0 → end | coordination t=0 → end (inner grains) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for (n, r, model), s in found.items():
         d0, d1 = s["density"][0], s["density"][-1]
         cells = f"{s['cells']:.3g}" if s["cells"] else "?"
         wall = s["wall_seconds"][-1] if "wall_seconds" in s else float("nan")
         print(f"| {n} | {r or '?'} | {LABEL[model]} | {cells} | {int(s['step'][-1])} | {s['time'][-1]:.4g} | "
-              f"{wall:.0f} | {d0:.4f} | {d1:.4f} | {d1 - d0:+.4f} | {int(s['contacts'][0])} → "
+              f"{wall:.0f} | {d0:.4f} | {d1:.4f} | {d1 - d0:+.4f} | {100 * s['box_strain'][-1]:+.2f} % | "
+              f"{int(s['contacts'][0])} → "
               f"{int(s['contacts'][-1])} | {s['coordination'][0]:.2f} → {s['coordination'][-1]:.2f} "
               f"({int(s['coord_grains'][-1])}) |")
+
+
+def at_common_time(found):
+    """Each run's density change and box strain at the earliest end time of all runs."""
+    tc = min(s["time"][-1] for s in found.values())
+    print(f"\nAt t = {tc:.4g}, the time every run reached:\n")
+    print("| grains | R | model | density change | box strain |")
+    print("|---|---|---|---|---|")
+    for (n, r, model), s in found.items():
+        d = np.interp(tc, s["time"], s["density"]) - s["density"][0]
+        e = np.interp(tc, s["time"], s["box_strain"])
+        print(f"| {n} | {r or '?'} | {LABEL[model]} | {d:+.4f} | {100 * e:+.2f} % |")
 
 
 def finish(fig, ax, xlabel, ylabel, path):
@@ -90,6 +105,11 @@ def plot(found, img_dir, prefix):
         ax.plot(s["time"], s["density"], STYLE[model], color=c, label=name(n, r, model))
     finish(fig, ax, "time [t0]", "density (solid volume / bounding box)",
            os.path.join(img_dir, f"{prefix}_density.png"))
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for (n, r, model), s in found.items():
+        ax.plot(s["time"], 100 * s["box_strain"], STYLE[model], color=colours[(n, r)], label=name(n, r, model))
+    finish(fig, ax, "time [t0]", "inner box strain (V/V0)^(1/3) - 1 [%]",
+           os.path.join(img_dir, f"{prefix}_box_strain.png"))
     fig, ax = plt.subplots(figsize=(6, 4))
     dens = []
     for (n, r, model), s in found.items():
@@ -113,8 +133,10 @@ def main():
     if not found:
         sys.exit(f"plot_size_study: no runs <n>[_r<R>]_<model>/timeseries.csv in {out_dir}")
     table(found)
+    at_common_time(found)
     plot(found, img_dir, prefix)
-    print(f"figures: {img_dir}/{prefix}_density.png, {img_dir}/{prefix}_coordination.png")
+    print(f"figures: {img_dir}/{prefix}_density.png, {img_dir}/{prefix}_box_strain.png, "
+          f"{img_dir}/{prefix}_coordination.png")
 
 
 if __name__ == "__main__":
