@@ -125,7 +125,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
   std::vector<int> list(n);
   // Values of the listed phases at the cell and its (up to 6) face neighbours, the forces.
   std::vector<double> vals(7 * static_cast<size_t>(n)), grad(n), force(n), chem(n), rate(n), a_s(n),
-      scratch(4 * static_cast<size_t>(n)), sup(n);
+      scratch(4 * static_cast<size_t>(n)), sup(n), adv_rate(n);
   std::vector<int> iscratch(2 * static_cast<size_t>(n));
   auto value = [&](PetscInt c, int a) {
     return a == model::kVapour ? w->ring[w->ring_index(c)].phi_v : u[c * dof + (a - 1)];
@@ -194,7 +194,6 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
             if (advect) {
               // Grains' advection outside λ (model::advective_rates_supported).
               int grains = 0;
-              a_s[0] = 0;
               for (int a = 0; a < na; ++a) {
                 if (model::is_vapour(list[a])) continue;
                 const int s = list[a] - 1;
@@ -215,9 +214,9 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
                 dc -= div_h;
               }
               model::advective_rates_supported(sup.data(), list.data(), na, a_s.data(), m,
-                                               scratch.data(), iscratch.data());
+                                               adv_rate.data(), iscratch.data());
               for (int a = 0; a < na; ++a)
-                if (!model::is_vapour(list[a])) rate[a] += scratch[a];
+                if (!model::is_vapour(list[a])) rate[a] += adv_rate[a];
               flops += 60.0 * grains;
             }
           }
