@@ -62,6 +62,11 @@ cases = [
     (["-series_interval", "-5"], "-series_interval"),
     (["-series_interval", "often"], "-series_interval"),
     (["-coord_margin", "-1"], "-coord_margin"),
+    # The ghost rule and the triple-region options.
+    (["-ghost_support", "0.5"], "option -ghost_support = 0.5 is out of range"),
+    (["-ghost_support", "-1e-3"], "-ghost_support"),
+    (["-chem_share", "half"], "-chem_share: unknown value 'half'"),
+    (["-surface_gradient", "smooth"], "-surface_gradient: unknown value 'smooth'"),
     # Packings: absurd values, duplicated and contained spheres, named by file and line.
     (["-scene", "packing", "-packing", huge], "huge.cloud:3: value 1e+300"),
     (["-scene", "packing", "-packing", dup], "dup.cloud: lines 2 and 4: two spheres with the same centre"),
