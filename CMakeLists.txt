@@ -43,7 +43,7 @@ add_library(pfsinter_lib
   src/advection.cpp
   src/velocity.cpp
   src/mdi_absorption.cpp
-  src/slot_remap.cpp
+  src/relist.cpp
   src/projection.cpp
   src/stable_step.cpp
   src/diagnostics.cpp

@@ -1,11 +1,12 @@
 // pfsinter-bench: measurements for docs/performance.md (issue 6). Every ratio it prints is
 // between numbers measured in the same run (and on the same ranks).
 //
-//   pfsinter-bench scenes FILE...        K, grid and memory estimate of packings at -radius 8
+//   pfsinter-bench scenes FILE...        N_max, grid and memory estimate of packings at -radius 8
 //   pfsinter-bench stream                STREAM triad bandwidth (all ranks at once, summed)
-//   pfsinter-bench rhs PACKINGS_DIR      RHS throughput: 2D K=2, 3D K=4/8/12/natural, and
-//                                        K=12 vs K=2 with two active phases; ratio to STREAM
-//   pfsinter-bench rhs1 FILE [MIN_S]      RHS time of one packing at its own K (profiling)
+//   pfsinter-bench rhs PACKINGS_DIR      RHS throughput: 2D two particles, 3D packing at its
+//                                        N_max and at N_max 8/12, and N_max 12 vs 2 with two
+//                                        grains; ratio to STREAM
+//   pfsinter-bench rhs1 FILE [MIN_S]      RHS time of one packing at its own N_max (profiling)
 //   pfsinter-bench fused FILE [REPS]      the fused Euler step alone (ghost exchange + sweep),
 //                                        best of REPS, against STREAM
 //   pfsinter-bench roofline [MIN_S]       the same lattice of spheres in cache and in memory:
@@ -26,6 +27,8 @@
 #include "pfsinter/contacts.hpp"
 #include "pfsinter/gb_integrals.hpp"
 #include "pfsinter/grain_table.hpp"
+#include "pfsinter/grid_fit.hpp"
+#include "pfsinter/phases.hpp"
 #include "pfsinter/rhs.hpp"
 #include "pfsinter/scene.hpp"
 #include "pfsinter/scene_packing.hpp"
@@ -70,28 +73,6 @@ Params packing_params(const std::string& file, double radius) {
   return p;
 }
 
-// K colours exactly: each grain (index order) takes the slot whose nearest slot-mate is
-// farthest (no slot-mate within the gap = infinitely far; ties: lowest slot). For K at or
-// above the colouring's K this is a proper colouring; below it some slot-mates sit closer
-// than the gap (still a valid simplex state: the construction splits between two grains).
-int recolour(std::vector<GrainSpec>* gr, int K, double gap) {
-  const auto adj = proximity_graph(*gr, 3 * gap);
-  std::vector<int> slot(gr->size(), -1);
-  for (size_t i = 0; i < gr->size(); ++i) {
-    std::vector<double> nearest(K, 1e300);
-    for (const int j : adj[i]) {
-      if (slot[j] < 0) continue;
-      double d2 = 0;
-      for (int d = 0; d < 3; ++d) d2 += std::pow((*gr)[i].centre[d] - (*gr)[j].centre[d], 2);
-      const double s = std::sqrt(d2) - (*gr)[i].radius - (*gr)[j].radius;
-      nearest[slot[j]] = std::min(nearest[slot[j]], s >= gap ? 1e300 : s);
-    }
-    slot[i] = static_cast<int>(std::max_element(nearest.begin(), nearest.end()) - nearest.begin());
-    (*gr)[i].slot = slot[i];
-  }
-  return K;
-}
-
 struct State {
   Grid g;
   Vec U = nullptr, Uloc = nullptr, F = nullptr;
@@ -103,9 +84,16 @@ struct State {
   }
 };
 
-PetscErrorCode make_state(const Scene& s, const ModelParams& m, State* st) {
+// N_max of the scene as the program chooses it (no -phases_max).
+int scene_nmax(const Scene& s, const ModelParams& m) {
+  Params p;
+  p.model = m;
+  return scene_phases_max(comm, s, p).nmax;
+}
+
+PetscErrorCode make_state(const Scene& s, const ModelParams& m, int nmax, State* st) {
   PetscFunctionBeginUser;
-  PetscCall(grid_create(comm, s.dim, s.n, s.K, m.dx, 1, &st->g));
+  PetscCall(grid_create(comm, s.dim, s.n, nmax, static_cast<PetscInt>(s.grains.size()), m.dx, 1, &st->g));
   PetscCall(DMCreateGlobalVector(st->g.da, &st->U));
   PetscCall(DMCreateLocalVector(st->g.da, &st->Uloc));
   PetscCall(VecDuplicate(st->U, &st->F));
@@ -114,26 +102,39 @@ PetscErrorCode make_state(const Scene& s, const ModelParams& m, State* st) {
   PetscFunctionReturn(0);
 }
 
-// Mean number of locally active phases per cell and the share of cells with ≥ 2 of them.
-void active_stats(const State& st, const ModelParams& m, double* mean_active, double* interface_share) {
+// Mean number of locally active phases per cell (the grains stored at the cell or a face
+// neighbour, and the vapour where any of them holds it) and the share of cells with ≥ 2.
+void active_stats(const State& st, double* mean_active, double* interface_share) {
   Box b;
   grid_box(st.g, &b);
   const PetscScalar* u;
   VecGetArrayRead(st.Uloc, &u);
-  CellCache cc;
-  fill_cell_cache(st.g, b, m, u, &cc);
-  VecRestoreArrayRead(st.Uloc, &u);
   const Stencil sten(st.g, b);
-  std::vector<int> list(cc.n);
+  const int dof = st.g.dof();
   double loc[3] = {0, 0, 0}, glob[3];
   for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
     for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
       for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
-        const int na = active_phases(cc, b.gindex(i, j, k), sten.faces(i, j, k), list.data());
+        const PetscInt c = b.gindex(i, j, k);
+        const FaceNeighbours f = sten.faces(i, j, k);
+        int list[7 * kMaxPhases], n = 0, ids[kMaxPhases];
+        bool vapour = false;
+        for (int q = -1; q < f.count; ++q) {
+          const PetscScalar* uc = u + (q < 0 ? c : f.idx[q]) * dof;
+          vapour = vapour || vapour_fraction(uc, st.g.nmax) > 0;
+          const int m = read_ids(st.g, uc, ids);
+          for (int e = 0; e < m; ++e) {
+            bool seen = false;
+            for (int r = 0; r < n && !seen; ++r) seen = list[r] == ids[e];
+            if (!seen) list[n++] = ids[e];
+          }
+        }
+        const int na = n + (vapour ? 1 : 0);
         loc[0] += na;
         loc[1] += na >= 2;
         loc[2] += 1;
       }
+  VecRestoreArrayRead(st.Uloc, &u);
   MPI_Allreduce(loc, glob, 3, MPI_DOUBLE, MPI_SUM, comm);
   *mean_active = glob[0] / glob[2];
   *interface_share = glob[1] / glob[2];
@@ -156,37 +157,37 @@ double time_rhs(State* st, const ModelParams& m, double min_s) {
 
 double cells_of(const Scene& s) { return static_cast<double>(s.n[0]) * s.n[1] * s.n[2]; }
 
+// nmax 0: the scene's own N_max.
 void report_rhs(const char* name, const Scene& s, const ModelParams& m, double stream_bw, double min_s,
-                double* per_cell_out = nullptr) {
+                double* per_cell_out = nullptr, int nmax = 0) {
   State st;
-  if (make_state(s, m, &st)) return;
+  if (nmax <= 0) nmax = scene_nmax(s, m);
+  if (make_state(s, m, nmax, &st)) return;
   double na, iface;
-  active_stats(st, m, &na, &iface);
-  const double t = time_rhs(&st, m, min_s), cells = cells_of(s), dof = s.K + 1;
+  active_stats(st, &na, &iface);
+  const double t = time_rhs(&st, m, min_s), cells = cells_of(s), dof = st.g.dof();
   const double ups = cells / t, bw = ups * 2 * 8 * dof;
   PetscPrintf(comm,
-              "rhs %-28s ranks=%d K=%2d cells=%.3g active/cell=%.2f interface=%.1f%% "
+              "rhs %-28s ranks=%d N_max=%2d dof=%2d cells=%.3g active/cell=%.2f interface=%.1f%% "
               "s/eval=%.4g cell_updates/s=%.3g ns/cell/rank=%.1f eff_GB/s=%.3f eff/stream=%.3f\n",
-              name, nranks, s.K, cells, na, 100 * iface, t, ups, 1e9 * t * nranks / cells, bw / 1e9,
-              stream_bw > 1 ? bw / stream_bw : 0.0);
+              name, nranks, nmax, st.g.dof(), cells, na, 100 * iface, t, ups, 1e9 * t * nranks / cells,
+              bw / 1e9, stream_bw > 1 ? bw / stream_bw : 0.0);
   if (per_cell_out) *per_cell_out = t / cells;
 }
 
 int cmd_scenes(int argc, char** argv) {
-  PetscPrintf(comm, "| grains | K | max degree + 1 | grid | cells | est. MiB (6 vecs + local + cache) |\n");
+  PetscPrintf(comm, "| grains | grains near a cell | N_max | dof | grid | cells | B/cell (euler) | est. MiB (euler) |\n");
   for (int i = 0; i < argc; ++i) {
     Scene s;
     const Params p = packing_params(argv[i], 8);
     build_packing_scene(p, &s);
-    const auto adj = proximity_graph(s.grains, packing_slot_gap(p.model));
-    size_t maxdeg = 0;
-    for (const auto& a : adj) maxdeg = std::max(maxdeg, a.size());
-    const double cells = cells_of(s), dof = s.K + 1;
-    // TS euler: U, F, the TS's own work vectors (≈4 state-sized), a ghosted local vector
-    // (≈1.1 state), a per-cell cache of (K+1)+2 doubles on the ghosted box.
-    const double bytes = cells * 8 * (6 * dof + 1.1 * dof + 1.1 * (dof + 2));
-    PetscPrintf(comm, "| %zu | %d | %zu | %lld x %lld x %lld | %.3g | %.0f |\n", s.grains.size(), s.K,
-                maxdeg + 1, (long long)s.n[0], (long long)s.n[1], (long long)s.n[2], cells, bytes / 1048576.0);
+    const PhasesMax pm = scene_phases_max(comm, s, p);
+    RunShape r;
+    r.cells = cells_of(s);
+    r.dof = state_dof(pm.nmax);
+    PetscPrintf(comm, "| %zu | %d | %d | %d | %lld x %lld x %lld | %.3g | %.0f | %.0f |\n", s.grains.size(),
+                pm.near_max, pm.nmax, r.dof, (long long)s.n[0], (long long)s.n[1], (long long)s.n[2],
+                r.cells, estimate_bytes_per_cell(r), estimate_run_bytes(r, nranks) / 1048576.0);
   }
   return 0;
 }
@@ -194,7 +195,7 @@ int cmd_scenes(int argc, char** argv) {
 int cmd_rhs(const std::string& dir, double min_s) {
   const double bw = stream_triad(static_cast<size_t>(4e7) / nranks, 8);
   PetscPrintf(comm, "stream triad ranks=%d GB/s=%.3f\n", nranks, bw / 1e9);
-  // 2D, K = 2: two particles of radius 200 voxels in a 900 x 600 domain.
+  // 2D, two particles of radius 200 voxels in a 1200 x 900 domain.
   {
     Params p;
     p.run.scene = "two_particle";
@@ -205,46 +206,37 @@ int cmd_rhs(const std::string& dir, double min_s) {
     const Scene s = build_scene(p);
     report_rhs("2D two_particle R=200", s, p.model, bw, min_s);
   }
-  // 3D: the 212-grain packing at radius 8, recoloured into exactly K slots, and its own K.
+  // 3D: the 212-grain packing at radius 8 at its own N_max, then with more (empty) entries.
   const std::string f212 = dir + "/212particles.cloud";
   const Params p = packing_params(f212, 8);
   Scene base;
   build_packing_scene(p, &base);
-  for (const int K : {4, 8, 12}) {
-    Scene s = base;
-    s.K = recolour(&s.grains, K, packing_slot_gap(p.model));
-    char name[64];
-    std::snprintf(name, sizeof name, "3D packing212 recoloured");
-    report_rhs(name, s, p.model, bw, min_s);
-  }
-  report_rhs("3D packing212 coloured", base, p.model, bw, min_s);
-  // Two active phases, K = 2 against K = 12: the same two spheres, slots 2..11 empty.
+  report_rhs("3D packing212", base, p.model, bw, min_s);
+  for (const int nmax : {8, 12}) report_rhs("3D packing212 wider", base, p.model, bw, min_s, nullptr, nmax);
+  // Two grains, N_max = 2 against N_max = 12: the same two spheres, entries 2..11 empty.
   {
     Params q;
     q.run.scene = "two_particle";
     q.run.dim = 3;
     q.run.radius = 24;
-    Scene s2 = build_scene(q);
-    Scene s12 = s2;
-    s12.K = 12;
+    const Scene s2 = build_scene(q);
     double c2 = 0, c12 = 0;
-    report_rhs("3D two spheres R=24 (2 grains)", s2, q.model, bw, min_s, &c2);
-    report_rhs("3D two spheres R=24 (2 grains)", s12, q.model, bw, min_s, &c12);
-    PetscPrintf(comm, "two active phases: cost per cell K=12 / K=2 = %.2f (dof ratio %.2f)\n", c12 / c2,
-                13.0 / 3.0);
+    report_rhs("3D two spheres R=24 (2 grains)", s2, q.model, bw, min_s, &c2, 2);
+    report_rhs("3D two spheres R=24 (2 grains)", s2, q.model, bw, min_s, &c12, 12);
+    PetscPrintf(comm, "two grains: cost per cell N_max=12 / N_max=2 = %.2f (dof ratio %.2f)\n", c12 / c2,
+                static_cast<double>(state_dof(12)) / state_dof(2));
   }
   return 0;
 }
 
-// What bounds the RHS: the same periodic structure (a lattice of spheres R = 10, slots by the
-// parity of the lattice index: K = 8) on a domain small enough for its working set to stay in
+// What bounds the RHS: the same periodic structure (a lattice of spheres R = 10, touching as the
+// two-particle scene's; its own N_max) on a domain small enough for its working set to stay in
 // cache and on one 4³ = 64 times larger, which streams from memory. The two have the same
 // share of interface cells; equal time per cell means memory bandwidth is not what limits it.
 Scene lattice_scene(int per_axis, const ModelParams& m) {
   Scene s;
   s.kind = "lattice";
   s.dim = 3;
-  s.K = 8;
   const double R = 10 * m.dx, d = 2 * R - M_PI * M_PI * m.eps / 12;  // the two-particle overlap
   const PetscInt n = static_cast<PetscInt>(std::lround(per_axis * d / m.dx));
   for (int q = 0; q < 3; ++q) s.n[q] = n;
@@ -254,7 +246,6 @@ Scene lattice_scene(int per_axis, const ModelParams& m) {
         GrainSpec g;
         g.centre[0] = (i + 0.5) * d, g.centre[1] = (j + 0.5) * d, g.centre[2] = (k + 0.5) * d;
         g.radius = R;
-        g.slot = (i % 2) + 2 * (j % 2) + 4 * (k % 2);
         s.grains.push_back(g);
       }
   return s;
@@ -278,7 +269,8 @@ int cmd_fused(const std::string& file, int reps) {
   Scene s;
   build_packing_scene(p, &s);
   State st;
-  if (make_state(s, p.model, &st)) return 2;
+  const int nmax = scene_nmax(s, p.model);
+  if (make_state(s, p.model, nmax, &st)) return 2;
   const double bw = stream_triad(size_t(1) << 25, 5);
   SweepWork w;
   StepReductions r;
@@ -292,11 +284,11 @@ int cmd_fused(const std::string& file, int reps) {
     best_scatter = std::min(best_scatter, t1 - t0);
     best_sweep = std::min(best_sweep, t2 - t1);
   }
-  const double cells = cells_of(s), dof = s.K + 1;
+  const double cells = cells_of(s), dof = st.g.dof();
   PetscPrintf(comm,
-              "fused ranks=%d K=%d cells=%.3g stream_GB/s=%.2f ns/cell/rank: ghost exchange %.2f "
+              "fused ranks=%d N_max=%d cells=%.3g stream_GB/s=%.2f ns/cell/rank: ghost exchange %.2f "
               "sweep %.2f step %.2f (state vector %.0f B/cell: one pass at STREAM %.2f ns)\n",
-              nranks, s.K, cells, bw / 1e9, 1e9 * best_scatter * nranks / cells,
+              nranks, nmax, cells, bw / 1e9, 1e9 * best_scatter * nranks / cells,
               1e9 * best_sweep * nranks / cells, 1e9 * (best_scatter + best_sweep) * nranks / cells,
               8 * dof, 1e9 * 8 * dof / (bw / nranks));
   return 0;
@@ -319,16 +311,14 @@ PetscErrorCode cmd_contacts(const std::string& file, double min_s) {
   // φ_aφ_b ≥ g_T, so there are no contacts yet. Give every contact a GB as the two-particle
   // scene does (centre distance ≤ r_a + r_b − π²ε/12): radii + π²ε/24.
   for (auto& g : s.grains) g.radius += M_PI * M_PI * p.model.eps / 24;
-  s.K = colour_packing(&s.grains, packing_slot_gap(p.model));
   State st;
-  PetscCall(make_state(s, p.model, &st));
+  PetscCall(make_state(s, p.model, scene_nmax(s, p.model), &st));
   const double t_rhs = time_rhs(&st, p.model, min_s);
   GrainTable t;
   t.dim = 3;
   for (size_t a = 0; a < s.grains.size(); ++a) {
     Grain gr;
     gr.id = static_cast<PetscInt>(a);
-    gr.slot = s.grains[a].slot;
     gr.x = {s.grains[a].centre[0], s.grains[a].centre[1], s.grains[a].centre[2]};
     t.grains.push_back(gr);
   }
@@ -358,7 +348,7 @@ PetscErrorCode cmd_contacts(const std::string& file, double min_s) {
     PetscCall(grain_table_update(st.g, st.U, &t));
     double t1 = now();
     std::vector<Contact> all;
-    PetscCall(gb_contacts(st.g, st.U, jump, t, {p.model.eps, 0.14}, &all));
+    PetscCall(gb_contacts(st.g, st.U, jump, {p.model.eps, 0.14}, &all));
     double t2 = now();
     label_components(all, &t);
     const Ownership own = ownership_metis(t.size(), all, nranks);
@@ -379,12 +369,12 @@ PetscErrorCode cmd_contacts(const std::string& file, double min_s) {
   t_table /= reps, t_integrals /= reps, t_setup /= reps, t_lsqr /= reps, t_linear /= reps;
   const double update = t_table + t_integrals + t_setup + t_lsqr;
   PetscPrintf(comm,
-              "contacts ranks=%d grains=%zu K=%d cells=%.3g contacts=%zu lsqr_its(3 dims)=%lld\n"
+              "contacts ranks=%d grains=%zu N_max=%d cells=%.3g contacts=%zu lsqr_its(3 dims)=%lld\n"
               "  rhs s/eval=%.4g | grain table %.4g s (%.3f of rhs) | gb integrals %.4g s (%.3f) | "
               "components+metis+C %.4g s (%.3f) | lsqr %.4g s (%.4f) | linear fit %.4g s (%.5f)\n"
               "  contact update (table+integrals+setup+lsqr) = %.4g s = %.3f of one rhs; "
               "linear fit instead of lsqr = %.4g s = %.3f of one rhs\n",
-              nranks, s.grains.size(), s.K, cells_of(s), ncontacts, (long long)its, t_rhs, t_table,
+              nranks, s.grains.size(), st.g.nmax, cells_of(s), ncontacts, (long long)its, t_rhs, t_table,
               t_table / t_rhs, t_integrals, t_integrals / t_rhs, t_setup, t_setup / t_rhs, t_lsqr,
               t_lsqr / t_rhs, t_linear, t_linear / t_rhs, update, update / t_rhs,
               update - t_lsqr + t_linear, (update - t_lsqr + t_linear) / t_rhs);
@@ -411,11 +401,11 @@ int main(int argc, char** argv) {
     if (cmd == "scenes") rc = pfs::cmd_scenes(argc - 2, argv + 2);
     else if (cmd == "stream") rc = pfs::cmd_stream();
     else if (cmd == "rhs" && argc >= 3) rc = pfs::cmd_rhs(argv[2], argc >= 4 ? std::atof(argv[3]) : 1.0);
-    else if (cmd == "rhs1" && argc >= 3) {  // one packing at its own K (for profiling)
+    else if (cmd == "rhs1" && argc >= 3) {  // one packing at its own N_max (for profiling)
       const pfs::Params p = pfs::packing_params(argv[2], 8);
       pfs::Scene s;
       pfs::build_packing_scene(p, &s);
-      pfs::report_rhs("3D packing coloured", s, p.model, 1.0, argc >= 4 ? std::atof(argv[3]) : 1.0);
+      pfs::report_rhs("3D packing", s, p.model, 1.0, argc >= 4 ? std::atof(argv[3]) : 1.0);
     } else if (cmd == "fused" && argc >= 3) rc = pfs::cmd_fused(argv[2], argc >= 4 ? std::atoi(argv[3]) : 10);
     else if (cmd == "roofline") rc = pfs::cmd_roofline(argc >= 3 ? std::atof(argv[2]) : 1.0);
     else if (cmd == "contacts" && argc >= 3) rc = pfs::cmd_contacts(argv[2], 1.0) ? 2 : 0;

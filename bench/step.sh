@@ -5,8 +5,9 @@
 # way) each run the packing (default data/packings/212particles.cloud, radius 8, MDi) for STEPS
 # steps (default 10) on 1 and 2 ranks. Per run: ns per cell and step for the field sweeps, the
 # grain velocities and the whole step (wall time less output), peak memory per cell and in units
-# of one state vector 8(K+1) bytes per cell (the program's own peak line; the code before it
-# had none: /usr/bin/time's largest process times the ranks). AFTER_EXTRA="-absorption
+# of the run's own state vector (8 dof bytes per cell: dof = N_max + ceil(N_max/3) + 1 for the
+# compact storage, K + 1 for the dense code before issue 14, read from the start-up line; the
+# program's own peak line; code without one: /usr/bin/time's largest process times the ranks). AFTER_EXTRA="-absorption
 # relaxation" adds options to BUILD's runs only (the code before knew only the paper's form).
 # Nothing else should run on the machine.
 set -eu
@@ -25,13 +26,14 @@ one() {  # build label ranks [extra options]
       -ts_max_steps "$steps" -monitor_interval 100000 "$@" 2>&1 |
     awk -v label="$label" -v np="$np" -v steps="$steps" '
       /3D grid/ { split($0, a, "grid "); split(a[2], g, " "); cells = g[1] * g[3] * g[5];
-                  match($0, /[0-9]+ slots/); K = substr($0, RSTART, RLENGTH) + 0 }
+                  if (match($0, /N_max [0-9]+/)) { n = substr($0, RSTART + 6, RLENGTH - 6) + 0; dof = n + int((n + 2) / 3) + 1; lay = "N_max=" n }
+                  else if (match($0, /[0-9]+ slots/)) { K = substr($0, RSTART, RLENGTH) + 0; dof = K + 1; lay = "K=" K } }
       /pfsinter: wall time/ { wall = $4; fields = $7; vel = $13; out = $(NF - 3) }
       /peak memory/ { peak = $4 * 1073741824 }
       /Maximum resident set size/ { if (!peak) peak = $NF * 1024 * np }
-      END { per = 1e9 / (cells * steps); dof = K + 1;
-            printf "%-7s ranks=%d K=%d cells=%d steps=%d  ns/cell/step: fields %.1f velocities %.1f step %.1f (wall less output)  peak %.0f MiB (all ranks) = %.1f B/cell = %.2f x 8(K+1)\n",
-                   label, np, K, cells, steps, fields * per * np, vel * per * np, (wall - out) * per * np,
+      END { per = 1e9 / (cells * steps);
+            printf "%-7s ranks=%d %s dof=%d cells=%d steps=%d  ns/cell/step: fields %.1f velocities %.1f step %.1f (wall less output)  peak %.0f MiB (all ranks) = %.1f B/cell = %.2f x 8 dof\n",
+                   label, np, lay, dof, cells, steps, fields * per * np, vel * per * np, (wall - out) * per * np,
                    peak / 1048576, peak / cells, peak / cells / (8 * dof) }'
 }
 for np in 1 2; do

@@ -29,5 +29,5 @@ set_target_properties(pfsinter-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE
 # The options file of the README runs from the repository root (its relative packing path)
 # and builds the scene its comments describe.
 add_test(NAME packing_options_file
-         COMMAND bash -c "set -o pipefail; \"$<TARGET_FILE:pfsinter>\" -options_file options/packing_51_mdi.opts -ts_max_steps 1 | grep -F 'grid 110 x 107 x 110, 16 slots, 51 grains'"
+         COMMAND bash -c "set -o pipefail; \"$<TARGET_FILE:pfsinter>\" -options_file options/packing_51_mdi.opts -ts_max_steps 1 | grep -F 'grid 110 x 107 x 110, N_max 6 (6 grains near a cell), 51 grains'"
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

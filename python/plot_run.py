@@ -43,12 +43,12 @@ def say(ax, text):
 
 
 def label_panel(ax, fields, t):
-    labels, _ = ms.label_map(fields)
+    labels = ms.label_map(fields)
     shown = np.ma.masked_equal(plane(labels), 0)
     ax.imshow(shown, origin="lower", cmap="tab20", interpolation="nearest")
     ax.contour(plane(fields["phi_vapour"]), levels=[0.5], colors="k", linewidths=0.6)
     ax.set_title(f"label field at t = {t:.4g}" + (" (mid-plane z)" if labels.ndim == 3 else "")
-                 + f", {labels.max()} grains", fontsize=9)
+                 + f", {np.unique(labels[labels > 0]).size} grains", fontsize=9)
     ax.set_xticks([])
     ax.set_yticks([])
 

@@ -110,7 +110,7 @@ PetscErrorCode ContactSolver::solve_lsqr_dim(const ContactSet& c, int d, std::ve
     *failure = buf;
     PetscFunctionReturn(0);
   }
-  // Every rank needs every grain's displacement (velocities of all slots' grains).
+  // Every rank needs every grain's displacement (the advection reads any grain's velocity).
   PetscCall(VecScatterBegin(toall_, x_, xall_, INSERT_VALUES, SCATTER_FORWARD));
   PetscCall(VecScatterEnd(toall_, x_, xall_, INSERT_VALUES, SCATTER_FORWARD));
   const PetscScalar* xa = nullptr;

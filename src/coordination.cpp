@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "pfsinter/allgather.hpp"
+#include "pfsinter/phases.hpp"
 #include "pfsinter/stencil.hpp"
 
 namespace pfs {
@@ -33,15 +34,15 @@ Coordination coordination_from_pairs(const std::vector<std::pair<PetscInt, Petsc
 
 namespace {
 
-// Grain of the cell's largest phase (the first one on ties, like numpy's argmax), -1 for vapour.
-PetscInt cell_label(const Grid& g, const PetscScalar* uc, const GrainTable& t,
-                    const SlotIndex& index, const Vec3& x) {
-  double best = vapour_fraction(uc, g.K);
-  int slot = -1;
-  for (int s = 0; s < g.K; ++s)
-    if (uc[g.slot(s)] > best) best = uc[g.slot(s)], slot = s;
-  if (slot < 0) return -1;
-  return index.nearest(t, slot, x);
+// Grain of the cell's largest phase (the lowest id on ties), -1 for vapour.
+PetscInt cell_label(const Grid& g, const PetscScalar* uc) {
+  CellPhases ph;
+  read_cell(g, uc, &ph);
+  double best = vapour_fraction(uc, g.nmax);
+  PetscInt grain = -1;
+  for (int e = 0; e < ph.n; ++e)
+    if (ph.v[e] > best) best = ph.v[e], grain = ph.id[e];
+  return grain;
 }
 
 }  // namespace
@@ -49,22 +50,18 @@ PetscInt cell_label(const Grid& g, const PetscScalar* uc, const GrainTable& t,
 PetscErrorCode coordination_number(const Grid& g, Vec Uloc, const GrainTable& t, const Vec3& lo,
                                    const Vec3& hi, double margin, Coordination* out) {
   PetscFunctionBeginUser;
+  MPI_Comm comm = PetscObjectComm(reinterpret_cast<PetscObject>(g.da));
+  PetscCheck(t.size() == g.n_grains, comm, PETSC_ERR_ARG_SIZ, "grain table of %lld grains for a grid of %lld",
+             static_cast<long long>(t.size()), static_cast<long long>(g.n_grains));
   Box b;
   PetscCall(grid_box(g, &b));
-  // The slot's nearest grain from buckets (exact; the search over all of a slot's grains per
-  // cell was O(N/K), 50 grains a cell for a 1 000-grain packing).
-  SlotIndex index;
-  index.build(t, g.K, g, slot_index_reach(t, g));
   const PetscScalar* u;
   PetscCall(VecGetArrayRead(Uloc, &u));
   // Labels of the owned cells and of the +x/+y/+z ghost layer (each face once, from its lower cell).
   std::vector<PetscInt> label(static_cast<size_t>(b.ghosted_cells()), -2);
   auto lab = [&](PetscInt i, PetscInt j, PetscInt k) {
     const PetscInt c = b.gindex(i, j, k);
-    if (label[c] == -2) {
-      const Vec3 x = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
-      label[c] = cell_label(g, u + c * g.dof(), t, index, x);
-    }
+    if (label[c] == -2) label[c] = cell_label(g, u + c * g.dof());
     return label[c];
   };
   std::vector<std::pair<PetscInt, PetscInt>> pairs;
@@ -87,7 +84,6 @@ PetscErrorCode coordination_number(const Grid& g, Vec Uloc, const GrainTable& t,
   std::sort(pairs.begin(), pairs.end());
   pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
   // All ranks' pairs (a few per grain), then the union.
-  MPI_Comm comm = PetscObjectComm(reinterpret_cast<PetscObject>(g.da));
   std::vector<long long> mine, all;
   for (const auto& [a, c] : pairs) mine.push_back(a), mine.push_back(c);
   PetscCall(allgather_concat(comm, mine, MPI_LONG_LONG, &all));

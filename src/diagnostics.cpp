@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "pfsinter/model.hpp"
+#include "pfsinter/phases.hpp"
 
 namespace pfs {
 
@@ -27,7 +28,7 @@ PetscErrorCode solid_cross_section(const Grid& g, Vec U, double X, double* area)
         else if (i == i0 + 1) wgt = f;
         else continue;
         const PetscScalar* uc = u + b.oindex(i, j, k) * g.dof();
-        loc += wgt * (1.0 - vapour_fraction(uc, g.K)) * dA;
+        loc += wgt * (1.0 - vapour_fraction(uc, g.nmax)) * dA;
       }
   PetscCall(VecRestoreArrayRead(U, &u));
   PetscCallMPI(MPI_Allreduce(&loc, area, 1, MPI_DOUBLE, MPI_SUM, PetscObjectComm((PetscObject)U)));
@@ -59,17 +60,19 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
   PetscCall(grid_box(g, &b));
   const PetscScalar* u;
   PetscCall(VecGetArrayRead(Uloc, &u));
-  const int K = g.K, dof = g.dof(), words = (K + 1 + 63) / 64;
-  // Local sums: [c, h_S, h_S μ, then per slot mass, mx, my, mz, then Σ minor φ, Σφ_grains].
-  const size_t kMinor = 3 + 4 * static_cast<size_t>(K);
+  const size_t N = static_cast<size_t>(g.n_grains);
+  const int dof = g.dof();
+  // Local sums: [c, h_S, h_S μ, then per grain mass, mx, my, mz, then Σ minor φ, Σφ_grains].
+  const size_t kMinor = 3 + 4 * N;
   std::vector<double> loc(kMinor + 2, 0.0), glob(kMinor + 2);
   int phases_max = 0;
   // Per axis, the largest h_S over the other axes (the box of the density).
   std::vector<std::vector<double>> prof(g.dim);
   for (int d = 0; d < g.dim; ++d) prof[d].assign(g.N[d], 0.0);
   const SweepWork& sw = w->sweep;
-  // One pass with the energies: the ring's h_S and μ, the slots present from its mask.
+  // One pass with the energies: the ring's h_S and μ, the grains present from the state.
   double energies[2];
+  CellPhases ph;
   PetscCall(ring_energies(g, m, u, b, &w->sweep, &energies[0], &energies[1],
                           [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
     const SweepWork::Derived& dc = sw.at(c);
@@ -80,21 +83,20 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
     loc[1] += hs;
     loc[2] += hs * dc.mu;
     const double x[3] = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
-    const std::uint64_t* mk = sw.bits(c);
+    read_cell(g, u + c * dof, &ph);
     int n = 0;
     double top1 = 0, top2 = 0, sum = 0;
-    for (int q = 0; q < words; ++q)
-      for (std::uint64_t bits = mk[q] & (q == 0 ? ~std::uint64_t(1) : ~std::uint64_t(0)); bits;
-           bits &= bits - 1) {
-        const int sl = 64 * q + __builtin_ctzll(bits) - 1;
-        const double p = u[c * dof + sl];
-        loc[3 + 4 * sl] += p;
-        for (int d = 0; d < 3; ++d) loc[4 + 4 * sl + d] += p * x[d];
-        ++n;
-        sum += p;
-        if (p > top1) top2 = top1, top1 = p;
-        else if (p > top2) top2 = p;
-      }
+    for (int e = 0; e < ph.n; ++e) {
+      const double p = ph.v[e];
+      if (!(p > 0)) continue;  // present: φ > 0
+      const size_t gr = static_cast<size_t>(ph.id[e]);
+      loc[3 + 4 * gr] += p;
+      for (int d = 0; d < 3; ++d) loc[4 + 4 * gr + d] += p * x[d];
+      ++n;
+      sum += p;
+      if (p > top1) top2 = top1, top1 = p;
+      else if (p > top2) top2 = p;
+    }
     phases_max = std::max(phases_max, n);
     loc[kMinor] += n > 2 ? sum - top1 - top2 : 0.0;
     loc[kMinor + 1] += sum;
@@ -119,23 +121,23 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
   out->solid_volume = glob[1] * dv;
   out->density = box > 0 ? out->solid_volume / box : 0.0;
   out->mu_solid_mean = glob[1] > 0 ? glob[2] / glob[1] : 0.0;
-  out->slot_mass.assign(K, 0.0);
-  out->slot_bary.assign(K, {0, 0, 0});
-  for (int q = 0; q < K; ++q) {
+  out->grain_mass.assign(N, 0.0);
+  out->grain_bary.assign(N, {0, 0, 0});
+  for (size_t q = 0; q < N; ++q) {
     const double mass = glob[3 + 4 * q];
-    out->slot_mass[q] = mass * dv;
-    for (int d = 0; d < 3; ++d) out->slot_bary[q][d] = mass > 0 ? glob[4 + 4 * q + d] / mass : 0.0;
+    out->grain_mass[q] = mass * dv;
+    for (int d = 0; d < 3; ++d) out->grain_bary[q][d] = mass > 0 ? glob[4 + 4 * q + d] / mass : 0.0;
   }
   out->neck = NAN;
   out->centre_distance = NAN;
-  if (s.kind == "two_particle" && K == 2) {
+  if (s.kind == "two_particle" && N == 2) {
     double d2 = 0;
     for (int d = 0; d < 3; ++d) {
-      const double e = out->slot_bary[1][d] - out->slot_bary[0][d];
+      const double e = out->grain_bary[1][d] - out->grain_bary[0][d];
       d2 += e * e;
     }
     out->centre_distance = std::sqrt(d2);
-    const double X = 0.5 * (out->slot_bary[0][0] + out->slot_bary[1][0]);
+    const double X = 0.5 * (out->grain_bary[0][0] + out->grain_bary[1][0]);
     Vec U;
     PetscCall(DMGetGlobalVector(g.da, &U));
     PetscCall(DMLocalToGlobal(g.da, Uloc, INSERT_VALUES, U));

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "pfsinter/allgather.hpp"
+#include "pfsinter/phases.hpp"
 #include "pfsinter/stencil.hpp"
 
 namespace pfs {
@@ -35,37 +36,39 @@ struct PairSum {
 using PairMap = std::map<std::pair<PetscInt, PetscInt>, PairSum>;
 constexpr int kPacked = 10;
 
-// Ghosted view of the state: value of slot s at global cell (i, j, k).
+// Ghosted view of the state: value of grain `grain` at global cell (i, j, k).
 struct StateView {
   const Grid& g;
   const Box& b;
   const PetscScalar* a;
-  double at(PetscInt i, PetscInt j, PetscInt k, int s) const {
-    return a[b.gindex(i, j, k) * g.dof() + g.slot(s)];
+  const PetscScalar* cell(PetscInt i, PetscInt j, PetscInt k) const {
+    return a + b.gindex(i, j, k) * g.dof();
+  }
+  double at(PetscInt i, PetscInt j, PetscInt k, int grain) const {
+    return value_of(g, cell(i, j, k), grain);
   }
 };
 
-// ∇(φ_s − φ_t) by central differences; a neighbour outside the domain is the mirror image of
-// the cell itself (zero-flux boundary), so the one-sided difference is halved there.
-Vec3 grad_difference(const StateView& v, PetscInt i, PetscInt j, PetscInt k, int s, int t) {
+// ∇(φ_ga − φ_gb) by central differences; a neighbour outside the domain is the mirror image
+// of the cell itself (zero-flux boundary), so the one-sided difference is halved there.
+Vec3 grad_difference(const StateView& v, PetscInt i, PetscInt j, PetscInt k, int ga, int gb) {
   Vec3 gr = {0, 0, 0};
   const PetscInt c[3] = {i, j, k};
   for (int d = 0; d < v.g.dim; ++d) {
     PetscInt lo[3] = {i, j, k}, hi[3] = {i, j, k};
     lo[d] = std::max<PetscInt>(c[d] - 1, 0);
     hi[d] = std::min<PetscInt>(c[d] + 1, v.g.N[d] - 1);
-    const double fh = v.at(hi[0], hi[1], hi[2], s) - v.at(hi[0], hi[1], hi[2], t);
-    const double fl = v.at(lo[0], lo[1], lo[2], s) - v.at(lo[0], lo[1], lo[2], t);
+    const double fh = v.at(hi[0], hi[1], hi[2], ga) - v.at(hi[0], hi[1], hi[2], gb);
+    const double fl = v.at(lo[0], lo[1], lo[2], ga) - v.at(lo[0], lo[1], lo[2], gb);
     gr[d] = (fh - fl) / (2.0 * v.g.dx);
   }
   return gr;
 }
 
-// Adds one GB cell of the pair (grain ga in slot s, grain gb in slot t) to the sums.
-void add_gb_cell(const StateView& v, PetscInt i, PetscInt j, PetscInt k, int s, int t,
-                 PetscInt ga, PetscInt gb, double w, double jump, PairMap* sums) {
-  if (ga > gb) std::swap(ga, gb), std::swap(s, t);  // orient from the lower id
-  const Vec3 gr = grad_difference(v, i, j, k, s, t);
+// Adds one GB cell of the pair ga < gb to the sums.
+void add_gb_cell(const StateView& v, PetscInt i, PetscInt j, PetscInt k, int ga, int gb,
+                 double w, double jump, PairMap* sums) {
+  const Vec3 gr = grad_difference(v, i, j, k, ga, gb);
   const double len = std::sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]);
   PairSum& p = (*sums)[{ga, gb}];
   const double dv = v.g.cell_volume();
@@ -79,34 +82,31 @@ void add_gb_cell(const StateView& v, PetscInt i, PetscInt j, PetscInt k, int s, 
   }
 }
 
-// Sweeps the owned cells: every slot pair with φ_sφ_t ≥ g_T is a GB cell of their grains
-// (where the vapour fraction is at most prm.vapour_max).
+// Sweeps the owned cells: every pair of stored grains with φ_aφ_b ≥ g_T is a GB cell of
+// theirs (where the vapour fraction is at most prm.vapour_max).
 PetscErrorCode local_gb_sums(const Grid& g, const StateView& v, const PetscScalar* jump,
-                             const GrainTable& t, const GbParams& prm, PairMap* sums) {
+                             const GbParams& prm, PairMap* sums) {
   PetscFunctionBeginUser;
   const double g_T = prm.g_T;
-  const auto by = grains_by_slot(t, g.K);
   const Box& b = v.b;
-  std::vector<int> act;
-  std::vector<PetscInt> grain(static_cast<size_t>(g.K));
+  CellPhases ph;
   for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
     for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
       for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
-        act.clear();
-        for (int s = 0; s < g.K; ++s)
-          if (v.at(i, j, k, s) >= g_T) act.push_back(s);  // φ_sφ_t ≥ g_T needs φ_s ≥ g_T
-        if (act.size() < 2) continue;
-        if (vapour_fraction(&v.a[b.gindex(i, j, k) * g.dof() + g.slot(0)], g.K) > prm.vapour_max)
-          continue;
-        const Vec3 p = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
-        for (int s : act) grain[s] = nearest_grain(t, by[static_cast<size_t>(s)], p);
+        const PetscScalar* uc = v.cell(i, j, k);
+        read_cell(g, uc, &ph);
+        // φ_aφ_b ≥ g_T needs φ_a ≥ g_T: keep those (ascending ids, so pairs come as a < b).
+        int na = 0;
+        for (int e = 0; e < ph.n; ++e)
+          if (ph.v[e] >= g_T) ph.id[na] = ph.id[e], ph.v[na++] = ph.v[e];
+        if (na < 2) continue;
+        if (vapour_fraction(uc, g.nmax) > prm.vapour_max) continue;
         const double sj = jump ? jump[b.oindex(i, j, k)] : 0.0;
-        for (size_t x = 0; x < act.size(); ++x)
-          for (size_t y = x + 1; y < act.size(); ++y) {
-            const int s = act[x], u = act[y];
-            const double gg = v.at(i, j, k, s) * v.at(i, j, k, u);
-            if (gg < g_T || grain[s] < 0 || grain[u] < 0) continue;
-            add_gb_cell(v, i, j, k, s, u, grain[s], grain[u], 4.0 * gg, sj, sums);
+        for (int x = 0; x < na; ++x)
+          for (int y = x + 1; y < na; ++y) {
+            const double gg = ph.v[x] * ph.v[y];
+            if (gg < g_T) continue;
+            add_gb_cell(v, i, j, k, ph.id[x], ph.id[y], 4.0 * gg, sj, sums);
           }
       }
   PetscFunctionReturn(0);
@@ -134,8 +134,8 @@ PetscErrorCode reduce_pairs(MPI_Comm comm, const PairMap& local, PairMap* total)
 
 }  // namespace
 
-PetscErrorCode gb_contacts(const Grid& g, Vec state, Vec jump, const GrainTable& t,
-                           const GbParams& prm, std::vector<Contact>* all) {
+PetscErrorCode gb_contacts(const Grid& g, Vec state, Vec jump, const GbParams& prm,
+                           std::vector<Contact>* all) {
   PetscFunctionBeginUser;
   PetscCheck(g.stencil_width >= 1, PETSC_COMM_SELF, PETSC_ERR_ARG_WRONG, "GB normals need ghosts");
   Box b;
@@ -148,7 +148,7 @@ PetscErrorCode gb_contacts(const Grid& g, Vec state, Vec jump, const GrainTable&
   PetscCall(VecGetArrayRead(loc, &a));
   if (jump) PetscCall(VecGetArrayRead(jump, &s));
   PairMap local, total;
-  PetscCall(local_gb_sums(g, StateView{g, b, a}, s, t, prm, &local));
+  PetscCall(local_gb_sums(g, StateView{g, b, a}, s, prm, &local));
   if (jump) PetscCall(VecRestoreArrayRead(jump, &s));
   PetscCall(VecRestoreArrayRead(loc, &a));
   PetscCall(DMRestoreLocalVector(g.da, &loc));

@@ -6,6 +6,7 @@
 
 #include "pfsinter/allgather.hpp"
 #include "pfsinter/model.hpp"
+#include "pfsinter/phases.hpp"
 #include "pfsinter/stencil.hpp"
 #include "pfsinter/velocity.hpp"
 
@@ -67,11 +68,20 @@ PetscErrorCode reduce(MPI_Comm comm, const PairTable& local,
   PetscFunctionReturn(0);
 }
 
-// ∇(φ_s − φ_t) by central differences; a neighbour outside the domain is the mirror image of
+// The cell's entries with a positive value (ascending ids), as read from the state.
+void positive_phases(const Grid& g, const PetscScalar* uc, CellPhases* ph) {
+  read_cell(g, uc, ph);
+  int n = 0;
+  for (int e = 0; e < ph->n; ++e)
+    if (ph->v[e] > 0) ph->id[n] = ph->id[e], ph->v[n++] = ph->v[e];
+  ph->n = n;
+}
+
+// ∇(φ_a − φ_b) by central differences; a neighbour outside the domain is the mirror image of
 // the cell itself (zero-flux boundary), so the one-sided difference is halved there
 // (gb_integrals' rule).
-Vec3 grad_difference(const Grid& g, const Box& b, const PetscScalar* u, const PetscInt ijk[3], int s,
-                     int t) {
+Vec3 grad_difference(const Grid& g, const Box& b, const PetscScalar* u, const PetscInt ijk[3], int ga,
+                     int gb) {
   Vec3 gr = {0, 0, 0};
   const int dof = g.dof();
   for (int d = 0; d < g.dim; ++d) {
@@ -80,126 +90,104 @@ Vec3 grad_difference(const Grid& g, const Box& b, const PetscScalar* u, const Pe
     hi[d] = std::min<PetscInt>(ijk[d] + 1, g.N[d] - 1);
     const PetscScalar* ph = u + b.gindex(hi[0], hi[1], hi[2]) * dof;
     const PetscScalar* pl = u + b.gindex(lo[0], lo[1], lo[2]) * dof;
-    gr[d] = ((ph[s] - ph[t]) - (pl[s] - pl[t])) / (2.0 * g.dx);
+    gr[d] = ((value_of(g, ph, ga) - value_of(g, ph, gb)) - (value_of(g, pl, ga) - value_of(g, pl, gb))) /
+            (2.0 * g.dx);
   }
   return gr;
 }
 
-// ADV-μ's difference of one slot (advmu_velocities' rule): central, one-sided at the boundary.
-double slot_gradient(const Grid& g, const Box& b, const PetscScalar* u, const PetscInt ijk[3], int s,
-                     int d) {
+// ADV-μ's difference of one grain's φ (advmu_velocities' rule): central, one-sided at the
+// boundary.
+double grain_gradient(const Grid& g, const Box& b, const PetscScalar* u, const PetscInt ijk[3], int grain,
+                      int d) {
   const int dof = g.dof();
   const bool lo = ijk[d] > 0, hi = ijk[d] < g.N[d] - 1;
   PetscInt l[3] = {ijk[0], ijk[1], ijk[2]}, h[3] = {ijk[0], ijk[1], ijk[2]};
   if (lo) --l[d];
   if (hi) ++h[d];
-  const double pl = u[b.gindex(l[0], l[1], l[2]) * dof + s], ph = u[b.gindex(h[0], h[1], h[2]) * dof + s];
+  const double pl = value_of(g, u + b.gindex(l[0], l[1], l[2]) * dof, grain),
+               ph = value_of(g, u + b.gindex(h[0], h[1], h[2]) * dof, grain);
   const double span = (lo && hi) ? 2.0 : ((lo || hi) ? 1.0 : 0.0);
   return span > 0 ? (ph - pl) / (span * g.dx) : 0.0;
 }
 
-// The GB cells of one cell: the pairs of slots with φ_s ≥ g_T, φ_sφ_t ≥ g_T (and the vapour
-// at most gbp.vapour_max), with their grains; visit(s, t, ga, gb, w) per pair, in the order of
-// gb_integrals (ascending slots).
+// The GB cells of one cell: the pairs of its phases `ph` (positive, ascending ids) with
+// φ_a ≥ g_T, φ_aφ_b ≥ g_T (and the vapour at most gbp.vapour_max); visit(ga, gb, w) per pair,
+// ga < gb, in the order of gb_integrals.
 template <class Visit>
-void gb_pairs(const SweepWork& w, const PetscScalar* uc, PetscInt c, double phi_v,
-              const GbParams& gbp, const OwnerFn& owner, const Vec3& x, Visit&& visit) {
-  int act[64];
+void gb_pairs(const CellPhases& ph, double phi_v, const GbParams& gbp, Visit&& visit) {
+  int act[kMaxPhases];
   int na = 0;
-  const std::uint64_t* mk = w.bits(c);
-  for (int q = 0; q < w.words && na < 64; ++q)
-    for (std::uint64_t bits = mk[q] & (q == 0 ? ~std::uint64_t(1) : ~std::uint64_t(0)); bits && na < 64;
-         bits &= bits - 1) {
-      const int s = 64 * q + __builtin_ctzll(bits) - 1;
-      if (uc[s] >= gbp.g_T) act[na++] = s;  // φ_sφ_t ≥ g_T needs φ_s ≥ g_T
-    }
+  for (int e = 0; e < ph.n; ++e)
+    if (ph.v[e] >= gbp.g_T) act[na++] = e;  // φ_aφ_b ≥ g_T needs φ_a ≥ g_T
   if (na < 2 || phi_v > gbp.vapour_max) return;
-  PetscInt grain[64];
-  for (int a = 0; a < na; ++a) grain[a] = owner(c, act[a], x);
   for (int p = 0; p < na; ++p)
     for (int q = p + 1; q < na; ++q) {
-      const double gg = uc[act[p]] * uc[act[q]];
-      if (gg < gbp.g_T || grain[p] < 0 || grain[q] < 0) continue;
-      visit(act[p], act[q], grain[p], grain[q], 4.0 * gg);
+      const double gg = ph.v[act[p]] * ph.v[act[q]];
+      if (gg < gbp.g_T) continue;
+      visit(ph.id[act[p]], ph.id[act[q]], 4.0 * gg);
     }
 }
 
 }  // namespace
 
 PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepWork* w,
-                           const OwnerFn& owner, size_t n_grains, const GrainSweepSpec& spec,
-                           GrainSweepSums* out) {
+                           const GrainSweepSpec& spec, GrainSweepSums* out) {
   PetscFunctionBeginUser;
   Box b;
   PetscCall(grid_box(g, &b));
   const PetscScalar* u;
   PetscCall(VecGetArrayRead(Uloc, &u));
-  const size_t N = n_grains;
+  const size_t N = static_cast<size_t>(g.n_grains);
   const int dof = g.dof();
   const double dv = g.cell_volume();
   out->surface.assign(spec.surface ? 2 * N + 2 : 0, 0.0);
   out->advmu.assign(spec.advmu ? 6 * N : 0, 0.0);
   PairTable pairs;
+  CellPhases ph;
   PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
+    positive_phases(g, u + c * dof, &ph);
+    if (ph.n == 0) return;  // vapour only
     const SweepWork::Derived& dc = w->at(c);
-    const std::uint64_t* mk = w->bits(c);
-    if ((mk[0] >> 1) == 0 && w->words == 1) return;  // vapour only
-    const PetscScalar* uc = u + c * dof;
-    const Vec3 x = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
     const PetscInt ijk[3] = {i, j, k};
     if (spec.surface && dc.phi_v > 0)
-      for (int q = 0; q < w->words; ++q)
-        for (std::uint64_t bits = mk[q] & (q == 0 ? ~std::uint64_t(1) : ~std::uint64_t(0)); bits;
-             bits &= bits - 1) {
-          const int s = 64 * q + __builtin_ctzll(bits) - 1;
-          const PetscInt gr = owner(c, s, x);
-          if (gr < 0) continue;
-          const double sw = surface_weight(dc.phi_v, uc[s], spec.surface_truncated, spec.gbp.g_T);
-          if (sw == 0) continue;
-          out->surface[2 * gr] += sw * dc.mu;
-          out->surface[2 * gr + 1] += sw;
-          out->surface[2 * N] += sw * dc.mu;
-          out->surface[2 * N + 1] += sw;
-        }
+      for (int e = 0; e < ph.n; ++e) {
+        const double sw = surface_weight(dc.phi_v, ph.v[e], spec.surface_truncated, spec.gbp.g_T);
+        if (sw == 0) continue;
+        const size_t gr = static_cast<size_t>(ph.id[e]);
+        out->surface[2 * gr] += sw * dc.mu;
+        out->surface[2 * gr + 1] += sw;
+        out->surface[2 * N] += sw * dc.mu;
+        out->surface[2 * N + 1] += sw;
+      }
     if (spec.gb)
-      gb_pairs(*w, uc, c, dc.phi_v, spec.gbp, owner, x,
-               [&](int s, int t, PetscInt ga, PetscInt gb, double wgt) {
-                 if (ga > gb) std::swap(ga, gb), std::swap(s, t);  // oriented from the lower id
-                 const Vec3 gr = grad_difference(g, b, u, ijk, s, t);
-                 const double len = std::sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]);
-                 PairSum& ps = pairs.at(ga, gb);
-                 ps.V += wgt * dv;
-                 ps.S += wgt * dc.mu * dv;
-                 if (len == 0.0) return;  // no direction here: counts in V only
-                 for (int d = 0; d < 3; ++d) {
-                   const double n = -gr[d] / len;
-                   ps.J[d] += wgt * dc.mu * n * dv;
-                   ps.nb[d] += wgt * n * dv;
-                 }
-               });
-    if (spec.advmu && dc.phi_v <= spec.gbp.vapour_max) {
-      // Pairs of the grains present at the cell with φ_sφ_t ≥ g_T (advmu_velocities).
-      int pres[64];
-      int np = 0;
-      for (int q = 0; q < w->words; ++q)
-        for (std::uint64_t bits = mk[q] & (q == 0 ? ~std::uint64_t(1) : ~std::uint64_t(0)); bits && np < 64;
-             bits &= bits - 1)
-          pres[np++] = 64 * q + __builtin_ctzll(bits) - 1;
-      for (int p = 0; p < np; ++p)
-        for (int q = p + 1; q < np; ++q) {
-          const int s1 = pres[p], s2 = pres[q];
-          if (uc[s1] * uc[s2] < spec.gbp.g_T) continue;
-          const PetscInt g1 = owner(c, s1, x), g2 = owner(c, s2, x);
-          if (g1 < 0 || g2 < 0) continue;
+      gb_pairs(ph, dc.phi_v, spec.gbp, [&](int ga, int gb, double wgt) {
+        const Vec3 gr = grad_difference(g, b, u, ijk, ga, gb);
+        const double len = std::sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]);
+        PairSum& ps = pairs.at(ga, gb);
+        ps.V += wgt * dv;
+        ps.S += wgt * dc.mu * dv;
+        if (len == 0.0) return;  // no direction here: counts in V only
+        for (int d = 0; d < 3; ++d) {
+          const double n = -gr[d] / len;
+          ps.J[d] += wgt * dc.mu * n * dv;
+          ps.nb[d] += wgt * n * dv;
+        }
+      });
+    if (spec.advmu && dc.phi_v <= spec.gbp.vapour_max)
+      // Pairs of the grains present at the cell with φ_1φ_2 ≥ g_T (advmu_velocities).
+      for (int p = 0; p < ph.n; ++p)
+        for (int q = p + 1; q < ph.n; ++q) {
+          if (ph.v[p] * ph.v[q] < spec.gbp.g_T) continue;
+          const int g1 = ph.id[p], g2 = ph.id[q];
           for (int d = 0; d < g.dim; ++d) {
-            const double diff = slot_gradient(g, b, u, ijk, s1, d) - slot_gradient(g, b, u, ijk, s2, d);
+            const double diff = grain_gradient(g, b, u, ijk, g1, d) - grain_gradient(g, b, u, ijk, g2, d);
             out->advmu[6 * g1 + d] += dc.mu * diff * dv;
             out->advmu[6 * g1 + 3 + d] += diff * dv;
             out->advmu[6 * g2 + d] -= dc.mu * diff * dv;
             out->advmu[6 * g2 + 3 + d] -= diff * dv;
           }
         }
-    }
   }));
   PetscCall(VecRestoreArrayRead(Uloc, &u));
   MPI_Comm comm = PetscObjectComm((PetscObject)g.da);
@@ -230,52 +218,54 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
   const Stencil st(g, b);
   const PetscScalar* u;
   PetscCall(VecGetArrayRead(Uloc, &u));
-  const int K = g.K, n = K + 1, dof = g.dof(), words = (K + 1 + 63) / 64;
+  const int dof = g.dof();
   const double dv = g.cell_volume();
-  std::vector<int> active(n);
-  std::vector<double> pc(n), dphi(n);
+  // The active grains: those of the cell and its (up to 6) face neighbours.
+  constexpr int kActive = 7 * kMaxPhases;
+  int active[kActive];
+  double pc[1 + kActive], dphi[1 + kActive];
   PairTable pairs;
-  const OwnerFn owner = [&](PetscInt c, int s, const Vec3&) { return adv.owner_of(c, s); };
+  CellPhases ph, nb;
   PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
-    const SweepWork::Derived& dc = w->at(c);
-    if ((w->bits(c)[0] >> 1) == 0 && words == 1) return;
     const PetscScalar* uc = u + c * dof;
-    const Vec3 x = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
+    positive_phases(g, uc, &ph);
+    if (ph.n == 0) return;  // vapour only
+    const SweepWork::Derived& dc = w->at(c);
     bool rate_known = false;
     double rate = 0;
-    gb_pairs(*w, uc, c, dc.phi_v, gbp, owner, x, [&](int, int, PetscInt ga, PetscInt gb, double wgt) {
+    gb_pairs(ph, dc.phi_v, gbp, [&](int ga, int gb, double wgt) {
       if (!rate_known) {
-        // χ ∂μ/∂t of the advection alone: each active grain's −A_s outside λ, the derived
-        // vapour −ΣA_s where active, else the grains' mean removed; the solid with
-        // J = Σ h_s v_s (tests/unit/reference_mu_rate.hpp writes the same cell by cell).
+        // χ ∂μ/∂t of the advection alone: each active grain's −A_g outside λ, the derived
+        // vapour −ΣA_g where active, else the grains' mean removed; the solid with
+        // J = Σ h_g v_g (tests/unit/reference_mu_rate.hpp writes the same cell by cell).
+        // Active: the phases with a positive value at the cell or a face neighbour.
         const FaceNeighbours f = st.faces(i, j, k);
+        bool vapour = dc.phi_v > 0;
         int na = 0;
-        for (int q = 0; q < words; ++q) {
-          std::uint64_t bits = w->bits(c)[q];
-          for (int e = 0; e < f.count; ++e) bits |= w->bits(f.idx[e])[q];
-          for (; bits; bits &= bits - 1) active[na++] = 64 * q + __builtin_ctzll(bits);
+        for (int e = 0; e < ph.n; ++e) active[na++] = ph.id[e];
+        for (int q = 0; q < f.count; ++q) {
+          vapour = vapour || w->at(f.idx[q]).phi_v > 0;
+          positive_phases(g, u + f.idx[q] * dof, &nb);
+          for (int e = 0; e < nb.n; ++e) active[na++] = nb.id[e];
         }
+        std::sort(active, active + na);
+        na = static_cast<int>(std::unique(active, active + na) - active);
         int nc = 1;
-        bool vapour = false;
         double dcs = 0, mn = 0;
         pc[0] = dc.phi_v;
         dphi[0] = 0;
         for (int q = 0; q < na; ++q) {
-          if (model::is_vapour(active[q])) {
-            vapour = true;
-            continue;
-          }
-          const int s = active[q] - 1;
-          pc[nc] = uc[s];
+          const int gr = active[q];
+          pc[nc] = value_of(g, uc, gr);
           double div_phi, div_h;
           advective_divergence_pair(
-              g, b, st, adv, s, [&](PetscInt cc) { return u[cc * dof + s]; },
+              g, b, st, adv, gr, [&](PetscInt cc) { return value_of(g, u + cc * dof, gr); },
               [&](PetscInt cc) {
                 const SweepWork::Derived& dd = w->at(cc);
                 model::Sums sm;
                 sm.s1 = dd.s1;
                 sm.s2 = dd.s2;
-                return model::h_from_sums(sm, u[cc * dof + s]);
+                return model::h_from_sums(sm, value_of(g, u + cc * dof, gr));
               },
               i, j, k, &div_phi, &div_h);
           dphi[nc] = -div_phi;
@@ -283,19 +273,18 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
           dcs -= div_h;
           ++nc;
         }
-        if (na >= 2) {
+        if (na + (vapour ? 1 : 0) >= 2) {
           mn = (!vapour && nc > 1) ? mn / (nc - 1) : 0.0;
           for (int a = 1; a < nc; ++a) {
             dphi[a] -= mn;
             dphi[0] -= dphi[a];  // the vapour, derived
           }
           double dhs = 0;
-          for (int a = 0; a < nc; ++a) dhs += model::dh_solid(pc.data(), nc, a) * dphi[a];
+          for (int a = 0; a < nc; ++a) dhs += model::dh_solid(pc, nc, a) * dphi[a];
           rate = dcs - dhs;
         }
         rate_known = true;
       }
-      if (ga > gb) std::swap(ga, gb);
       PairSum& ps = pairs.at(ga, gb);
       ps.V += wgt * dv;
       ps.S += wgt * rate * dv;

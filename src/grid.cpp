@@ -4,11 +4,16 @@
 
 namespace pfs {
 
-PetscErrorCode grid_create(MPI_Comm comm, int dim, const PetscInt n[3], int K, double dx,
-                           int stencil_width, Grid* g) {
+PetscErrorCode grid_create(MPI_Comm comm, int dim, const PetscInt n[3], int nmax, PetscInt n_grains,
+                           double dx, int stencil_width, Grid* g) {
   PetscFunctionBeginUser;
+  PetscCheck(nmax >= 1 && nmax <= kMaxPhases, comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "N_max must lie in 1..%d", kMaxPhases);
+  PetscCheck(n_grains <= kMaxGrains, comm, PETSC_ERR_ARG_OUTOFRANGE,
+             "grain ids are packed in 17 bits: at most %" PetscInt_FMT " grains", kMaxGrains);
   g->dim = dim;
-  g->K = K;
+  g->nmax = nmax;
+  g->n_grains = n_grains;
   g->dx = dx;
   g->stencil_width = stencil_width;
   for (int d = 0; d < 3; ++d) g->N[d] = (d < dim) ? n[d] : 1;
@@ -17,19 +22,19 @@ PetscErrorCode grid_create(MPI_Comm comm, int dim, const PetscInt n[3], int K, d
   // stencils (limited advection, GB normals) need the diagonal neighbours too.
   if (dim == 2) {
     PetscCall(DMDACreate2d(comm, bnd, bnd, DMDA_STENCIL_BOX, n[0], n[1], PETSC_DECIDE,
-                           PETSC_DECIDE, K + 1, stencil_width, nullptr, nullptr, &g->da));
+                           PETSC_DECIDE, g->dof(), stencil_width, nullptr, nullptr, &g->da));
   } else {
     PetscCall(DMDACreate3d(comm, bnd, bnd, bnd, DMDA_STENCIL_BOX, n[0], n[1], n[2], PETSC_DECIDE,
-                           PETSC_DECIDE, PETSC_DECIDE, K + 1, stencil_width, nullptr, nullptr,
+                           PETSC_DECIDE, PETSC_DECIDE, g->dof(), stencil_width, nullptr, nullptr,
                            nullptr, &g->da));
   }
   PetscCall(DMSetFromOptions(g->da));
   PetscCall(DMSetUp(g->da));
-  for (int s = 0; s < K; ++s) {
-    std::string name = "phi_" + std::to_string(s);
-    PetscCall(DMDASetFieldName(g->da, s, name.c_str()));
-  }
-  PetscCall(DMDASetFieldName(g->da, K, "c"));
+  for (int k = 0; k < nmax; ++k)
+    PetscCall(DMDASetFieldName(g->da, g->value(k), ("phi_" + std::to_string(k)).c_str()));
+  for (int w = 0; w < g->id_words(); ++w)
+    PetscCall(DMDASetFieldName(g->da, g->id_word(w), ("ids_" + std::to_string(w)).c_str()));
+  PetscCall(DMDASetFieldName(g->da, g->conc(), "c"));
   PetscCall(DMDASetUniformCoordinates(g->da, 0.5 * dx, (n[0] - 0.5) * dx, 0.5 * dx,
                                       (n[1] - 0.5) * dx, 0.5 * dx,
                                       dim == 3 ? (n[2] - 0.5) * dx : 0.0));

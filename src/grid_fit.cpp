@@ -6,17 +6,20 @@
 #include <fstream>
 #include <sstream>
 
+#include "pfsinter/grid.hpp"
 #include "pfsinter/options.hpp"
 
 namespace pfs {
 
 namespace {
 
-// Peak RSS per cell = a + b·dof [bytes], from 3D runs of 0.51e6 and 1.73e6 cells at dof 3, 9
-// and 28 (-scene grid, -ts_max_steps 1, /usr/bin/time -v; 2026-12-16, after the fused step):
-// Euler holds the state and its ghosted copy (16 B per dof) and the sweep's ring; the other
-// types their stages and work vectors; arkimex the Jacobian. Default variant of each type (rk
-// 3bs, ssp rks2, arkimex 3); rk types with more stages need more.
+// Peak RSS per cell = a + b·dof [bytes], dof the doubles per cell of the state (state_dof), from
+// 3D runs of 0.51e6 and 1.73e6 cells at dof 3, 9 and 28 (-scene grid, -ts_max_steps 1,
+// /usr/bin/time -v; 2026-12-16, after the fused step, with the dense layout of K slots + c:
+// the costs are per double of the state vector, whatever its doubles hold): Euler holds the
+// state and its ghosted copy (16 B per dof) and the sweep's ring; the other types their stages
+// and work vectors; arkimex the Jacobian. Default variant of each type (rk 3bs, ssp rks2,
+// arkimex 3); rk types with more stages need more.
 struct PerCell {
   double a, b;
 };
@@ -28,20 +31,29 @@ PerCell scheme_cost(const std::string& ts_type) {
   return {68, 16};  // euler (fused)
 }
 
-PerCell motion_cost(const std::string& motion) {
-  if (motion == "do") return {0, 0};
-  return {0, 4};  // advmu, mdi, imposed: the owner of every (ghosted cell, slot)
-}
+// Grain motion adds nothing per cell: the velocities are per grain, and the stored ids name
+// every phase's grain (the dense layout's owner map, 4 B per cell and slot, is gone).
+PerCell motion_cost(const std::string& /*motion*/) { return {0, 0}; }
 
 constexpr double kOutputPerDof = 3.5;     // field output: the 1-dof copy and HDF5's buffers
 constexpr double kFixedPerRank = 50e6;    // PETSc, MPI, HDF5 and the program (measured 43 MB)
 
 }  // namespace
 
-double estimate_run_bytes(const RunShape& r, int ranks) {
+int state_dof(int nmax) {
+  Grid g;
+  g.nmax = nmax;
+  return g.dof();
+}
+
+double estimate_bytes_per_cell(const RunShape& r) {
   const PerCell s = scheme_cost(r.ts_type), m = motion_cost(r.motion);
   const double b = s.b + m.b + (r.output ? kOutputPerDof : 0.0);
-  return r.cells * (s.a + m.a + b * r.dof) + kFixedPerRank * ranks;
+  return s.a + m.a + b * r.dof;
+}
+
+double estimate_run_bytes(const RunShape& r, int ranks) {
+  return r.cells * estimate_bytes_per_cell(r) + kFixedPerRank * ranks;
 }
 
 double mem_available_bytes() {
@@ -101,9 +113,11 @@ void check_memory(MPI_Comm comm, const RunShape& r) {
   double worst[2] = {share, avail};
   MPI_Bcast(worst, 2, MPI_DOUBLE, out.r, comm);
   std::string where = size > 1 ? " for " + count_of(size, "rank") : "";
-  PetscPrintf(comm, "pfsinter: memory: about %s estimated%s (-ts_type %s); %s available\n",
-              format_bytes(total).c_str(), where.c_str(), r.ts_type.c_str(),
-              worst[1] >= 0 ? format_bytes(worst[1]).c_str() : "unknown");
+  PetscPrintf(comm,
+              "pfsinter: memory: about %s estimated%s (%.0f B per cell, %d doubles of state; "
+              "-ts_type %s); %s available\n",
+              format_bytes(total).c_str(), where.c_str(), estimate_bytes_per_cell(r), r.dof,
+              r.ts_type.c_str(), worst[1] >= 0 ? format_bytes(worst[1]).c_str() : "unknown");
   if (out.v > 0)
     throw InputError("the grid does not fit in memory: about " + format_bytes(worst[0]) +
                      " needed on one node, " + format_bytes(worst[1]) +

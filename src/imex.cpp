@@ -2,7 +2,27 @@
 
 #include <vector>
 
+#include "pfsinter/sweep.hpp"
+
 namespace pfs {
+
+namespace {
+
+// μ and M of every ghosted cell (the diffusion's coefficients), from the stored state.
+void mu_and_mobility(const Grid& g, const Box& b, const ModelParams& m, const PetscScalar* u,
+                     std::vector<double>* mu, std::vector<double>* mob) {
+  const PetscInt cells = b.ghosted_cells();
+  mu->resize(cells);
+  mob->resize(cells);
+  SweepWork::Derived d;
+  for (PetscInt c = 0; c < cells; ++c) {
+    derive_cell(g, m, u + c * g.dof(), &d);
+    (*mu)[c] = d.mu;
+    (*mob)[c] = d.mob;
+  }
+}
+
+}  // namespace
 
 PetscErrorCode imex_block_fills(const Grid& g) {
   PetscFunctionBeginUser;
@@ -22,8 +42,7 @@ PetscErrorCode imex_ifunction(const Grid& g, const ModelParams& m, Vec Uloc, Vec
   const PetscScalar *u, *ud;
   PetscScalar* fa;
   PetscCall(VecGetArrayRead(Uloc, &u));
-  w->cache.want_h = false;
-  fill_cell_cache(g, b, m, u, &w->cache);
+  mu_and_mobility(g, b, m, u, &w->mu, &w->mob);
   PetscCall(VecRestoreArrayRead(Uloc, &u));
   PetscCall(VecGetArrayRead(Udot, &ud));
   PetscCall(VecGetArray(F, &fa));
@@ -34,9 +53,9 @@ PetscErrorCode imex_ifunction(const Grid& g, const ModelParams& m, Vec Uloc, Vec
     for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
       for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
         const PetscInt o = b.oindex(i, j, k) * dof;
-        for (int s = 0; s < g.K; ++s) fa[o + g.slot(s)] = ud[o + g.slot(s)];
-        fa[o + g.conc()] = ud[o + g.conc()] -
-                           solid_diffusion(w->cache, b.gindex(i, j, k), st.faces(i, j, k), inv_dx2);
+        for (int e = 0; e < g.conc(); ++e) fa[o + e] = ud[o + e];  // φ and ids: explicit (ids: rate 0)
+        fa[o + g.conc()] = ud[o + g.conc()] - solid_diffusion(w->mu.data(), w->mob.data(), b.gindex(i, j, k),
+                                                              st.faces(i, j, k), inv_dx2);
       }
   PetscCall(VecRestoreArrayRead(Udot, &ud));
   PetscCall(VecRestoreArray(F, &fa));
@@ -50,10 +69,9 @@ PetscErrorCode imex_ijacobian(const Grid& g, const ModelParams& m, Vec Uloc, dou
   PetscCall(grid_box(g, &b));
   const PetscScalar* u;
   PetscCall(VecGetArrayRead(Uloc, &u));
-  w->cache.want_h = false;
-  fill_cell_cache(g, b, m, u, &w->cache);
+  mu_and_mobility(g, b, m, u, &w->mu, &w->mob);
   PetscCall(VecRestoreArrayRead(Uloc, &u));
-  const CellCache& cc = w->cache;
+  const std::vector<double>& mob = w->mob;
   const Stencil st(g, b);
   const double scale = 1.0 / (m.chi * g.dx * g.dx);  // ∂μ/∂c = 1/χ
   PetscCall(MatZeroEntries(J));
@@ -64,8 +82,8 @@ PetscErrorCode imex_ijacobian(const Grid& g, const ModelParams& m, Vec Uloc, dou
         row.i = i;
         row.j = j;
         row.k = k;
-        for (int s = 0; s < g.K; ++s) {
-          row.c = g.slot(s);
+        for (int e = 0; e < g.conc(); ++e) {
+          row.c = e;
           PetscCall(MatSetValuesStencil(J, 1, &row, 1, &row, &shift, INSERT_VALUES));
         }
         const PetscInt c = b.gindex(i, j, k);
@@ -76,7 +94,7 @@ PetscErrorCode imex_ijacobian(const Grid& g, const ModelParams& m, Vec Uloc, dou
         cols[0] = row;
         vals[0] = shift;
         for (int q = 0; q < f.count; ++q) {
-          const double mf = 0.5 * (cc.mob[c] + cc.mob[f.idx[q]]) * scale;
+          const double mf = 0.5 * (mob[c] + mob[f.idx[q]]) * scale;
           MatStencil nb = row;
           const int side = f.idx[q] > c ? 1 : -1;
           if (f.dir[q] == 0) nb.i += side;

@@ -1,7 +1,7 @@
 #include "pfsinter/output.hpp"
 
+#include <fcntl.h>
 #include <hdf5.h>
-#include <petscviewerhdf5.h>
 #include <sys/stat.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "pfsinter/model.hpp"
+#include "pfsinter/phases.hpp"
 #include "pfsinter/stencil.hpp"
 
 namespace pfs {
@@ -102,7 +103,7 @@ std::string step_name(PetscInt step) {
 
 }  // namespace
 
-void Output::open(MPI_Comm comm, const std::string& dir, const Grid& g, OutputMode mode) {
+void Output::open(MPI_Comm comm, const std::string& dir, const Grid& /*g*/, OutputMode mode) {
   comm_ = comm;
   MPI_Comm_rank(comm, &rank_);
   dir_ = dir;
@@ -122,11 +123,6 @@ void Output::open(MPI_Comm comm, const std::string& dir, const Grid& g, OutputMo
   err.resize(len);
   MPI_Bcast(err.data(), len, MPI_CHAR, 0, comm);
   if (!err.empty()) throw InputError(err);
-  field_names_.clear();
-  for (int s = 0; s < g.K; ++s) field_names_.push_back("phi_" + std::to_string(s));
-  field_names_.push_back("phi_vapour");
-  field_names_.push_back("mu");
-  field_names_.push_back("c");
 }
 
 void require_space(MPI_Comm comm, const std::string& dir, const std::string& target, double bytes) {
@@ -166,6 +162,152 @@ void quiet_write(MPI_Comm comm, const std::string& target, const std::string& pa
                    "already written are complete");
 }
 
+namespace h5 {
+
+hid_t create_file(MPI_Comm comm, const std::string& path) {
+  int size = 1;
+  MPI_Comm_size(comm, &size);
+  Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (!fapl.ok()) return -1;
+  if (size > 1 && H5Pset_fapl_mpio(fapl.get(), comm, MPI_INFO_NULL) < 0) return -1;
+  return H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
+}
+
+hid_t open_file(MPI_Comm comm, const std::string& path) {
+  int size = 1;
+  MPI_Comm_size(comm, &size);
+  Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (!fapl.ok()) return -1;
+  if (size > 1 && H5Pset_fapl_mpio(fapl.get(), comm, MPI_INFO_NULL) < 0) return -1;
+  return H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get());
+}
+
+hid_t transfer(MPI_Comm comm) {
+  int size = 1;
+  MPI_Comm_size(comm, &size);
+  const hid_t x = H5Pcreate(H5P_DATASET_XFER);
+  if (x >= 0 && size > 1 && H5Pset_dxpl_mpio(x, H5FD_MPIO_COLLECTIVE) < 0) {
+    H5Pclose(x);
+    return -1;
+  }
+  return x;
+}
+
+int cell_box(const Grid& g, const Box& b, int comps, hsize_t dims[4], hsize_t off[4],
+             hsize_t cnt[4]) {
+  int r = 0;
+  for (int d = g.dim - 1; d >= 0; --d, ++r) {  // slowest first: (z,) y, x
+    dims[r] = static_cast<hsize_t>(g.N[d]);
+    off[r] = static_cast<hsize_t>(b.xs[d]);
+    cnt[r] = static_cast<hsize_t>(b.xm[d]);
+  }
+  if (comps > 0) {
+    dims[r] = cnt[r] = static_cast<hsize_t>(comps);
+    off[r++] = 0;
+  }
+  return r;
+}
+
+hid_t create_dataset(hid_t file, const char* name, hid_t type, int rank, const hsize_t* dims) {
+  Id space(H5Screate_simple(rank, dims, nullptr), H5Sclose);
+  Id dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  if (!space.ok() || !dcpl.ok()) return -1;
+  // No fill values: every element is written once, by the data.
+  if (H5Pset_layout(dcpl.get(), H5D_CONTIGUOUS) < 0 ||
+      H5Pset_alloc_time(dcpl.get(), H5D_ALLOC_TIME_EARLY) < 0 ||
+      H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_NEVER) < 0)
+    return -1;
+  return H5Dcreate2(file, name, type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT);
+}
+
+herr_t write_attribute(hid_t obj, const char* name, hid_t type, const void* value) {
+  Id space(H5Screate(H5S_SCALAR), H5Sclose);
+  if (!space.ok()) return -1;
+  Id attr(H5Acreate2(obj, name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!attr.ok() || H5Awrite(attr.get(), type, value) < 0) return -1;
+  return attr.reset();
+}
+
+herr_t read_attribute(hid_t obj, const char* name, hid_t type, void* value) {
+  if (H5Aexists(obj, name) <= 0) return -1;
+  Id attr(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  if (!attr.ok() || H5Aread(attr.get(), type, value) < 0) return -1;
+  return attr.reset();
+}
+
+}  // namespace h5
+
+namespace {
+
+// Bytes per cell of a frame: label, φ_V, μ, c and the N_max (value, id) pairs.
+double frame_bytes_per_cell(const Grid& g) { return 4.0 + 3 * 8.0 + g.nmax * 12.0; }
+
+// One slab's worth of every dataset: units [u0, u0 + nu) of the rank's owned box, a unit
+// being a z-plane (3D) or a y-row (2D) of it, so a slab's cells are contiguous in U.
+struct FrameBuffers {
+  std::vector<int> label, ids;
+  std::vector<double> scalar[3], values;  // φ_V, μ, c; the pairs' values
+};
+
+void fill_slab(const Grid& g, const ModelParams& m, const PetscScalar* u, PetscInt c0, PetscInt nc,
+               FrameBuffers* f) {
+  const int dof = g.dof(), nmax = g.nmax;
+  int ids[kMaxPhases];
+  double ph[kMaxPhases + 1];
+  for (PetscInt q = 0; q < nc; ++q) {
+    const PetscScalar* uc = u + (c0 + q) * dof;
+    const int n = read_ids(g, uc, ids);
+    int label = -1;
+    double best = 0;  // the largest φ > 0 (the first, i.e. lowest id, on a tie)
+    ph[0] = vapour_fraction(uc, nmax);
+    for (int k = 0; k < nmax; ++k) {
+      const double v = uc[g.value(k)];
+      f->values[q * nmax + k] = v;
+      f->ids[q * nmax + k] = k < n ? ids[k] : -1;
+      if (k < n) {
+        ph[1 + k] = v;
+        if (v > best) best = v, label = ids[k];
+      }
+    }
+    f->label[q] = label;
+    f->scalar[0][q] = ph[0];
+    // Empty entries are 0 and add nothing to h_S: the entries in use suffice.
+    f->scalar[1][q] = model::mu_from_c(m, uc[g.conc()], model::h_solid(ph, n + 1));
+    f->scalar[2][q] = uc[g.conc()];
+  }
+}
+
+// Writes rows [r0, r0 + nr) of the slowest dimension of this rank's box (nr = 0: nothing, but
+// takes part in the collective write) of dataset `d` from `buf`.
+herr_t write_slab(hid_t d, hid_t type, hid_t xfer, int rank, const hsize_t* off,
+                  const hsize_t* cnt, hsize_t r0, hsize_t nr, const void* buf) {
+  hsize_t o[4], c[4];
+  for (int i = 0; i < rank; ++i) o[i] = off[i], c[i] = cnt[i];
+  o[0] += r0;
+  c[0] = nr;
+  h5::Id fs(H5Dget_space(d), H5Sclose);
+  if (!fs.ok()) return -1;
+  if (nr == 0) {
+    const hsize_t one = 1;
+    h5::Id ms(H5Screate_simple(1, &one, nullptr), H5Sclose);
+    if (!ms.ok() || H5Sselect_none(ms.get()) < 0 || H5Sselect_none(fs.get()) < 0) return -1;
+    return H5Dwrite(d, type, ms.get(), fs.get(), xfer, buf);
+  }
+  h5::Id ms(H5Screate_simple(rank, c, nullptr), H5Sclose);
+  if (!ms.ok() || H5Sselect_hyperslab(fs.get(), H5S_SELECT_SET, o, nullptr, c, nullptr) < 0)
+    return -1;
+  return H5Dwrite(d, type, ms.get(), fs.get(), xfer, buf);
+}
+
+}  // namespace
+
+bool sync_file(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0) return false;
+  const bool ok = fsync(fd) == 0;
+  return ::close(fd) == 0 && ok;
+}
+
 PetscErrorCode Output::write_fields(const Grid& g, const ModelParams& m, PetscInt step, double t,
                                     Vec U) {
   PetscFunctionBeginUser;
@@ -174,7 +316,7 @@ PetscErrorCode Output::write_fields(const Grid& g, const ModelParams& m, PetscIn
   // HDF5 cannot be trusted to fail cleanly on a full disk (a file left open crashes
   // MPI_Finalize), so check the space first; quiet_write catches the rest.
   const double cells = static_cast<double>(g.N[0]) * g.N[1] * g.N[2];
-  require_space(comm_, dir_, path, 8.0 * cells * field_names_.size() * 1.05 + 65536.0);
+  require_space(comm_, dir_, path, frame_bytes_per_cell(g) * cells * 1.05 + 65536.0);
   quiet_write(comm_, path, tmp, [&] { return write_fields_hdf5(g, m, t, U, tmp); });
   int ok = 1;
   if (rank_ == 0 && std::rename(tmp.c_str(), path.c_str()) != 0) ok = 0;
@@ -185,69 +327,100 @@ PetscErrorCode Output::write_fields(const Grid& g, const ModelParams& m, PetscIn
   PetscFunctionReturn(0);
 }
 
+// The write path (issue 14). PETSc's VecView, used before, wrote each field as its own
+// chunked dataset through MPI-IO (also on one rank) and flushed the file globally after each
+// (H5Fflush → MPI_File_sync: K + 3 syncs a frame), each field first copied out of U into a
+// 1-dof vector. Here: one pass over U fills slab buffers of all six datasets; each dataset is
+// contiguous, allocated at creation without a fill pass, and written with one call per slab
+// (collective MPI-IO on several ranks, plain POSIX writes on one); one fsync of the finished
+// file, before the rename, keeps a frame under its final name durable.
 PetscErrorCode Output::write_fields_hdf5(const Grid& g, const ModelParams& m, double t, Vec U,
                                          const std::string& tmp) {
   PetscFunctionBeginUser;
-  DM da1;
-  Vec f[kFieldGroup];
-  PetscCall(DMDACreateCompatibleDMDA(g.da, 1, &da1));
-  for (Vec& x : f) PetscCall(DMCreateGlobalVector(da1, &x));
-  PetscViewer v;
-  PetscCall(PetscViewerHDF5Open(comm_, tmp.c_str(), FILE_MODE_WRITE, &v));
-  // The file is closed on every path: an HDF5 file left open after a failed write (disk
-  // full) makes MPI_Finalize crash when HDF5 tries to flush it there.
-  PetscErrorCode ierr = write_field_datasets(g, m, t, U, f, v);
-  const PetscErrorCode close = PetscViewerDestroy(&v);
-  for (Vec& x : f) PetscCall(VecDestroy(&x));
-  PetscCall(DMDestroy(&da1));
-  PetscCall(ierr);
-  PetscCall(close);
-  PetscCallMPI(MPI_Barrier(comm_));
-  PetscFunctionReturn(0);
-}
+  Box b;
+  PetscCall(grid_box(g, &b));
+  // Slabs of whole units (z-planes in 3D, y-rows in 2D) of the owned box.
+  const int slow = g.dim - 1;
+  const PetscInt units = b.xm[slow], unit_cells = b.owned_cells() / std::max<PetscInt>(units, 1);
+  const PetscInt per_slab = std::max<PetscInt>(1, kSlabCells / std::max<PetscInt>(unit_cells, 1));
+  PetscInt slabs = (units + per_slab - 1) / per_slab;
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &slabs, 1, MPIU_INT, MPI_MAX, comm_));
+  const size_t cap = static_cast<size_t>(std::min(units, per_slab) * unit_cells);
+  FrameBuffers f;
+  f.label.resize(cap);
+  for (auto& s : f.scalar) s.resize(cap);
+  f.values.resize(cap * g.nmax);
+  f.ids.resize(cap * g.nmax);
 
-PetscErrorCode Output::write_field_datasets(const Grid& g, const ModelParams& m, double t, Vec U,
-                                            Vec f[kFieldGroup], PetscViewer v) {
-  PetscFunctionBeginUser;
-  const int K = g.K, n = K + 1, dof = g.dof();
-  PetscInt nloc;
-  PetscCall(VecGetLocalSize(f[0], &nloc));
-  std::vector<double> ph(n);
-  // The K slots, then the vapour, μ and c, kFieldGroup datasets per pass over the state: one
-  // field per pass read every cache line of U for each of K + 3 fields (a frame of the 212
-  // packing spent 0.7 s in these copies).
-  const size_t nf = field_names_.size();
-  for (size_t q0 = 0; q0 < nf; q0 += kFieldGroup) {
-    const size_t nq = std::min<size_t>(kFieldGroup, nf - q0);
-    const bool derived = q0 + nq > static_cast<size_t>(K);
-    const PetscScalar* u;
-    PetscScalar* a[kFieldGroup];
-    PetscCall(VecGetArrayRead(U, &u));
-    for (size_t r = 0; r < nq; ++r) PetscCall(VecGetArray(f[r], &a[r]));
-    for (PetscInt c = 0; c < nloc; ++c) {
-      const PetscScalar* uc = u + c * dof;
-      double pv = 0, mu = 0;
-      if (derived) {
-        ph[0] = pv = vapour_fraction(uc, K);
-        for (int s = 0; s < K; ++s) ph[1 + s] = uc[g.slot(s)];
-        mu = model::mu_from_c(m, uc[g.conc()], model::h_solid(ph.data(), n));
-      }
-      for (size_t r = 0; r < nq; ++r) {
-        const size_t q = q0 + r;
-        a[r][c] = q < static_cast<size_t>(K) ? uc[g.slot(static_cast<int>(q))]
-                  : q == static_cast<size_t>(K)     ? pv
-                  : q == static_cast<size_t>(K) + 1 ? mu
-                                                    : uc[g.conc()];
-      }
+  hsize_t dims1[4], off1[4], cnt1[4], dimsP[4], offP[4], cntP[4];
+  const int r1 = h5::cell_box(g, b, 0, dims1, off1, cnt1);
+  const int rP = h5::cell_box(g, b, g.nmax, dimsP, offP, cntP);
+  const PetscScalar* u = nullptr;
+  PetscCall(VecGetArrayRead(U, &u));
+  bool ok;
+  {
+    h5::Id file(h5::create_file(comm_, tmp), H5Fclose);
+    h5::Id xfer(h5::transfer(comm_), H5Pclose);
+    ok = file.ok() && xfer.ok();
+    // Creation is collective: every rank creates every dataset and attribute, in one order.
+    h5::Id dlabel, dscalar[3], dvalues, dids;
+    if (ok) {
+      dlabel.assign(h5::create_dataset(file.get(), FrameLayout::kLabel, H5T_NATIVE_INT, r1, dims1),
+                    H5Dclose);
+      for (int s = 0; s < 3; ++s)
+        dscalar[s].assign(h5::create_dataset(file.get(), FrameLayout::kScalars[s],
+                                             H5T_NATIVE_DOUBLE, r1, dims1), H5Dclose);
+      dvalues.assign(h5::create_dataset(file.get(), FrameLayout::kValues, H5T_NATIVE_DOUBLE, rP,
+                                        dimsP), H5Dclose);
+      dids.assign(h5::create_dataset(file.get(), FrameLayout::kIds, H5T_NATIVE_INT, rP, dimsP),
+                  H5Dclose);
+      ok = dlabel.ok() && dscalar[0].ok() && dscalar[1].ok() && dscalar[2].ok() && dvalues.ok() &&
+           dids.ok();
     }
-    PetscCall(VecRestoreArrayRead(U, &u));
-    for (size_t r = 0; r < nq; ++r) {
-      PetscCall(VecRestoreArray(f[r], &a[r]));
-      PetscCall(PetscObjectSetName((PetscObject)f[r], field_names_[q0 + r].c_str()));
-      PetscCall(VecView(f[r], v));
+    if (ok) {
+      const int nmax = g.nmax;
+      const long long ng = g.n_grains;
+      const double dx = g.dx;
+      ok = h5::write_attribute(file.get(), "time", H5T_NATIVE_DOUBLE, &t) >= 0 &&
+           h5::write_attribute(file.get(), "nmax", H5T_NATIVE_INT, &nmax) >= 0 &&
+           h5::write_attribute(file.get(), "n_grains", H5T_NATIVE_LLONG, &ng) >= 0 &&
+           h5::write_attribute(file.get(), "dx", H5T_NATIVE_DOUBLE, &dx) >= 0;
     }
+    // Every rank makes `slabs` rounds of collective writes (a rank whose box is used up
+    // writes an empty selection), and a failed write does not end a rank's rounds early:
+    // no rank may wait in a collective call that the others never make.
+    bool wrote = ok;
+    int all_ok = ok ? 1 : 0;
+    MPI_Allreduce(MPI_IN_PLACE, &all_ok, 1, MPI_INT, MPI_MIN, comm_);
+    ok = all_ok != 0;
+    for (PetscInt k = 0; ok && k < slabs; ++k) {
+      const PetscInt u0 = std::min(units, k * per_slab), nu = std::min(units, u0 + per_slab) - u0;
+      fill_slab(g, m, u, u0 * unit_cells, nu * unit_cells, &f);
+      const hsize_t r0 = static_cast<hsize_t>(u0), nr = static_cast<hsize_t>(nu);
+      wrote = write_slab(dlabel.get(), H5T_NATIVE_INT, xfer.get(), r1, off1, cnt1, r0, nr,
+                         f.label.data()) >= 0 && wrote;
+      for (int s = 0; s < 3; ++s)
+        wrote = write_slab(dscalar[s].get(), H5T_NATIVE_DOUBLE, xfer.get(), r1, off1, cnt1, r0,
+                           nr, f.scalar[s].data()) >= 0 && wrote;
+      wrote = write_slab(dvalues.get(), H5T_NATIVE_DOUBLE, xfer.get(), rP, offP, cntP, r0, nr,
+                         f.values.data()) >= 0 && wrote;
+      wrote = write_slab(dids.get(), H5T_NATIVE_INT, xfer.get(), rP, offP, cntP, r0, nr,
+                         f.ids.data()) >= 0 && wrote;
+    }
+    // Close the datasets, then the file (collective); a failed close is a failed write.
+    bool closed = dlabel.reset() >= 0;
+    for (auto& d : dscalar) closed = d.reset() >= 0 && closed;
+    closed = dvalues.reset() >= 0 && closed;
+    closed = dids.reset() >= 0 && closed;
+    closed = xfer.reset() >= 0 && closed;
+    closed = file.reset() >= 0 && closed;
+    ok = ok && wrote && closed;
   }
-  PetscCall(PetscViewerHDF5WriteAttribute(v, nullptr, "time", PETSC_DOUBLE, &t));
+  PetscCall(VecRestoreArrayRead(U, &u));
+  // One fsync of the finished file before it is renamed into place (rank 0; quiet_write
+  // makes every rank fail with it).
+  if (ok && rank_ == 0) ok = sync_file(tmp);
+  PetscCheck(ok, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s", tmp.c_str());
   PetscFunctionReturn(0);
 }
 
@@ -258,11 +431,22 @@ void Output::write_xdmf(const Grid& g) const {
   // cells + 1. A 2D grid is one node layer at z = 0 ("1 ny+1 nx+1"), its cells the ny × nx
   // of the 2D datasets: ParaView then shows it in the x–y plane (as 2DCoRectMesh it put the
   // first two of "ny+1 nx+1" on its y and z axes, the grid in the y–z plane).
+  // Shown: the grains (label) and the surface (phi_vapour), μ and c; the stored pairs (phi,
+  // grain: one more dimension) stay in the HDF5 files.
   const PetscInt nz = g.dim == 3 ? g.N[2] : 0;
   std::ostringstream dims, cdims;
   dims << nz + 1 << " " << g.N[1] + 1 << " " << g.N[0] + 1;
   if (g.dim == 3) cdims << g.N[2] << " ";
   cdims << g.N[1] << " " << g.N[0];
+  struct Shown {
+    const char* name;
+    const char* type;
+    int precision;
+  };
+  const Shown shown[] = {{FrameLayout::kLabel, "Int", 4},
+                         {FrameLayout::kScalars[0], "Float", 8},
+                         {FrameLayout::kScalars[1], "Float", 8},
+                         {FrameLayout::kScalars[2], "Float", 8}};
   o << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
     << "<Grid Name=\"fields\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const auto& fr : frames_) {
@@ -273,10 +457,11 @@ void Output::write_xdmf(const Grid& g) const {
       << "   <DataItem Format=\"XML\" Dimensions=\"3\">" << g.dx << " " << g.dx << " " << g.dx
       << "</DataItem>\n"
       << "  </Geometry>\n";
-    for (const auto& f : field_names_)
-      o << "  <Attribute Name=\"" << f << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
-        << "   <DataItem Format=\"HDF\" NumberType=\"Float\" Precision=\"8\" Dimensions=\""
-        << cdims.str() << "\">" << fr.second << ":/" << f << "</DataItem>\n  </Attribute>\n";
+    for (const auto& f : shown)
+      o << "  <Attribute Name=\"" << f.name << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
+        << "   <DataItem Format=\"HDF\" NumberType=\"" << f.type << "\" Precision=\""
+        << f.precision << "\" Dimensions=\"" << cdims.str() << "\">" << fr.second << ":/"
+        << f.name << "</DataItem>\n  </Attribute>\n";
     o << " </Grid>\n";
   }
   o << "</Grid>\n</Domain>\n</Xdmf>\n";

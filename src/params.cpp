@@ -1,5 +1,7 @@
 #include "pfsinter/params.hpp"
 
+#include "pfsinter/grid.hpp"
+
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -35,9 +37,9 @@ std::vector<OptionSpec> pfsinter_option_table() {
       {"n_particles", T::Int, "4", 1, 4096, "", "number of grains in the chain",
        {}, "scene=chain|block_chain"},
       {"grid_n", T::Int, "2", 1, 64, "", "grains per direction in the grid scene", {}, "scene=grid"},
-      {"slots", T::Int, "0", 0, 4096, "",
-       "order-parameter slots; 0 = from colouring the grains' proximity graph (more slots leave "
-       "room to move grains that approach a slot-mate)"},
+      {"phases_max", T::Int, "0", 0, kMaxPhases, "",
+       "N_max, the (value, grain id) pairs stored per cell; 0 = from the scene (the most grains "
+       "of the initial state at a cell and its neighbours, + 2)"},
       {"distance", T::Real, "0", 0, inf, "voxels",
        "centre distance of neighbouring particles; 0 = 2R - pi^2 eps/12 (a GB from t = 0)",
        {}, "scene=two_particle|chain|grid"},
@@ -133,7 +135,7 @@ std::vector<OptionSpec> pfsinter_option_table() {
        "rejected attempts of one step (non-finite values, simplex left by more than "
        "-reject_violation) before the run stops with the last good state written"},
       {"reject_violation", T::Real, "0.1", 1e-9, 1e3, "",
-       "a step whose slots leave the simplex by more than this is rejected and retried with "
+       "a step whose phases leave the simplex by more than this is rejected and retried with "
        "half the step"},
   });
   add("Output and restart", {
@@ -165,8 +167,8 @@ std::vector<OptionSpec> pfsinter_option_table() {
       {"test_nan_repeat", T::Flag, "false", 0, 0, "",
        "test only: inject the NaN at every attempt of -test_nan_step and every later step"},
       {"test_noise", T::Real, "0", 0, 1e12, "1/t0",
-       "test only: add A xi to every slot's rate, xi uniform in [-1, 1] per cell, slot and "
-       "right-hand-side evaluation (xi-like noise; c untouched, so int c stays exact)"},
+       "test only: add A xi to the rate of every phase a cell stores, xi uniform in [-1, 1] per "
+       "cell, phase and right-hand-side evaluation (xi-like noise; c untouched, so int c stays exact)"},
       {"test_velocity", T::String, "", 0, 0, "t0/l0",
        "test only: impose this velocity 'vx,vy[,vz]' on every grain (replaces -model)"},
       {"allow_unused_options", T::Flag, "false", 0, 0, "",
@@ -229,7 +231,7 @@ Params read_params(const Options& o) {
   r.radius = o.real("radius");
   r.n_particles = static_cast<int>(o.integer("n_particles"));
   r.grid_n = static_cast<int>(o.integer("grid_n"));
-  r.slots = static_cast<int>(o.integer("slots"));
+  r.phases_max = static_cast<int>(o.integer("phases_max"));
   r.distance = o.real("distance");
   r.padding = o.real("padding");
   r.nx = static_cast<int>(o.integer("nx"));

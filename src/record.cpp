@@ -81,17 +81,12 @@ void log_contact_changes(Stepper* s, const std::vector<Contact>& all, PetscInt s
 PetscErrorCode write_grain_rows(Stepper* s, Vec U, PetscInt step, double t) {
   PetscFunctionBeginUser;
   // The GB contacts from the ghosted state the record just filled (no second local vector).
-  const GrainTable& tab = s->motion->table();
-  SlotIndex index;
-  index.build(tab, s->grid->K, *s->grid, slot_index_reach(tab, *s->grid));
   GrainSweepSpec spec;
   spec.gb = true;
   spec.gbp.eps = s->model.eps;
   spec.gbp.g_T = s->motion->params().g_T;
   GrainSweepSums sums;
-  PetscCall(grain_sweep(*s->grid, s->model, s->Uloc, &s->work.sweep,
-                        [&](PetscInt, int sl, const Vec3& x) { return index.nearest(tab, sl, x); },
-                        tab.grains.size(), spec, &sums));
+  PetscCall(grain_sweep(*s->grid, s->model, s->Uloc, &s->work.sweep, spec, &sums));
   const std::vector<Contact>& all = sums.contacts;
   (void)U;
   log_contact_changes(s, all, step, t);
@@ -243,7 +238,15 @@ PetscErrorCode stepper_summary(const Stepper& s, double wall) {
                         "%.2f s (%.0f %%)\n",
                         wall, s.time_fields, pct(s.time_fields), s.time_motion, pct(s.time_motion),
                         gb, solve, s.time_output, pct(s.time_output)));
-  // Peak resident memory of all ranks together, per cell and in state vectors 8(K+1) B/cell.
+  // Grains that did not fit a cell's N_max entries (issue 14's overflow): said, not hidden.
+  if (s.overflow_cells > 0 || s.relist_short > 0)
+    PetscCall(PetscPrintf(comm,
+                          "pfsinter: N_max = %d overflowed: %.0f cell-steps dropped their smallest "
+                          "grain (%.3g of the solid in all), %.0f cell-steps could not list every "
+                          "neighbour's grain (general path); raise -phases_max to avoid it\n",
+                          s.grid->nmax, s.overflow_cells, s.solid0 > 0 ? s.dropped / s.solid0 : 0.0,
+                          s.relist_short));
+  // Peak resident memory of all ranks together, per cell and in state vectors of this layout.
   struct rusage ru;
   getrusage(RUSAGE_SELF, &ru);
   double mine = 1024.0 * static_cast<double>(ru.ru_maxrss), peak = 0;  // ru_maxrss in KiB

@@ -1,6 +1,9 @@
 #include "pfsinter/rhs.hpp"
 
+#include <climits>
 #include <vector>
+
+#include "pfsinter/phases.hpp"
 
 #include "pfsinter/model.hpp"
 
@@ -29,51 +32,53 @@ PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F
 
 namespace {
 
-// Lists the phases whose bit is set in the OR of the given masks (ascending).
-int listed(const std::uint64_t* const* masks, int nm, int words, int* list) {
+// A cell's non-zero phases (ascending phase index, so the vapour first) and their values.
+struct Listed {
   int n = 0;
-  for (int q = 0; q < words; ++q) {
-    std::uint64_t bits = 0;
-    for (int e = 0; e < nm; ++e) bits |= masks[e][q];
-    for (; bits; bits &= bits - 1) list[n++] = 64 * q + __builtin_ctzll(bits);
-  }
-  return n;
-}
+  int list[kMaxPhases + 1];
+  double v[kMaxPhases + 1];
+};
 
 // The energy sums of one owned cell (its +x, +y, +z faces and its bulk terms), from a view that
-// gives a cell's phase values, mask and μ: the full cache (tests) or the sweep's ring.
+// lists a cell's non-zero phases and gives its μ: the full cache (tests) or the stored lists.
 struct EnergySums {
   double grad_e = 0, bulk_w = 0, bulk_psi = 0, bulk_f = 0;
   std::vector<int> list;
   std::vector<double> pc, pn;
   explicit EnergySums(int n) : list(n), pc(n), pn(n) {}
-  // Compact vectors: vapour always at 0 (the model's pair rules), then the listed grains; zero
-  // phases add nothing to w, ψ or a face's energy.
-  template <class V>
-  int compact(const V& v, PetscInt c, int nl, double* out) const {
-    int nc = 1;
-    out[0] = v.value(c, model::kVapour);
-    for (int i = 0; i < nl; ++i)
-      if (!model::is_vapour(list[i])) out[nc++] = v.value(c, list[i]);
+  // Compact vectors over the union of two cells' phases: vapour always at 0 (the model's pair
+  // rules), then the grains of either side; zero phases add nothing to a face's energy.
+  static int merged(const Listed& x, const Listed& y, double* px, double* py) {
+    const bool xv = x.n > 0 && model::is_vapour(x.list[0]), yv = y.n > 0 && model::is_vapour(y.list[0]);
+    px[0] = xv ? x.v[0] : 0.0;
+    py[0] = yv ? y.v[0] : 0.0;
+    int nc = 1, i = xv ? 1 : 0, j = yv ? 1 : 0;
+    while (i < x.n || j < y.n) {
+      const int a = i < x.n ? x.list[i] : INT_MAX, b = j < y.n ? y.list[j] : INT_MAX;
+      px[nc] = a <= b ? x.v[i] : 0.0;
+      py[nc] = b <= a ? y.v[j] : 0.0;
+      if (a <= b) ++i;
+      if (b <= a) ++j;
+      ++nc;
+    }
     return nc;
   }
   template <class V>
   void add(const Grid& g, const Stencil& st, const ModelParams& m, const V& v, PetscInt c,
            const PetscInt ijk[3]) {
+    Listed lc, ln;
+    v.listed(c, &lc);
     // Each face once: the one towards +x, +y, +z, over the phases non-zero on either side.
     for (int d = 0; d < g.dim; ++d)
       if (ijk[d] < g.N[d] - 1) {
         const PetscInt nb = c + st.stride(d);
-        const std::uint64_t* two[2] = {v.bits(c), v.bits(nb)};
-        const int nl = listed(two, 2, v.words(), list.data());
-        if (nl < 2) continue;  // one phase on both sides: no gradient energy
-        const int nc = compact(v, c, nl, pc.data());
-        compact(v, nb, nl, pn.data());
+        v.listed(nb, &ln);
+        const int nc = merged(lc, ln, pc.data(), pn.data());
+        const bool cv = lc.n > 0 && model::is_vapour(lc.list[0]), nv = ln.n > 0 && model::is_vapour(ln.list[0]);
+        if (nc - 1 + ((cv || nv) ? 1 : 0) < 2) continue;  // one phase on both sides: no gradient energy
         grad_e += model::face_energy(pc.data(), pn.data(), nc, g.dx, m);
       }
-    const std::uint64_t* one[1] = {v.bits(c)};
-    const int nl = listed(one, 1, v.words(), list.data());
-    const int nc = compact(v, c, nl, pc.data());
+    const int nc = merged(lc, lc, pc.data(), pn.data());
     bulk_w += model::w(pc.data(), nc, m);
     const double mu = v.mu(c);
     for (int a = 0; a < nc; ++a) bulk_psi += model::h(pc.data(), nc, a) * model::psi(m, a, mu);
@@ -88,10 +93,27 @@ struct EnergySums {
 
 struct CacheView {
   const CellCache& cc;
-  double value(PetscInt c, int a) const { return cc.phases(c)[a]; }
-  const std::uint64_t* bits(PetscInt c) const { return cc.bits(c); }
-  int words() const { return cc.words; }
+  void listed(PetscInt c, Listed* l) const {
+    l->n = 0;
+    const double* p = cc.phases(c);
+    for (int a = 0; a < cc.n; ++a)
+      if (p[a] > 0) l->list[l->n] = a, l->v[l->n++] = p[a];
+  }
   double mu(PetscInt c) const { return cc.mu[c]; }
+};
+
+struct StoredView {
+  const RingView r;
+  void listed(PetscInt c, Listed* l) const {
+    l->n = 0;
+    const double pv = r.phi_v(c);
+    if (pv > 0) l->list[l->n] = model::kVapour, l->v[l->n++] = pv;
+    CellPhases p;
+    read_cell(r.g, r.cell(c), &p);
+    for (int e = 0; e < p.n; ++e)
+      if (p.v[e] > 0) l->list[l->n] = 1 + p.id[e], l->v[l->n++] = p.v[e];
+  }
+  double mu(PetscInt c) const { return r.mu(c); }
 };
 
 }  // namespace
@@ -99,7 +121,7 @@ struct CacheView {
 void local_energies(const Grid& g, const Box& b, const ModelParams& m, const CellCache& cc,
                     double* grand_potential, double* free_energy) {
   const Stencil st(g, b);
-  EnergySums e(cc.n);
+  EnergySums e(cc.n + 1);
   const CacheView v{cc};
   for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
     for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
@@ -115,8 +137,8 @@ PetscErrorCode ring_energies(const Grid& g, const ModelParams& m, const PetscSca
                              const std::function<void(PetscInt, PetscInt, PetscInt, PetscInt)>& also) {
   PetscFunctionBeginUser;
   const Stencil st(g, b);
-  EnergySums e(g.K + 1);
-  const RingView v{*w, u, g.dof()};
+  EnergySums e(2 * kMaxPhases + 2);
+  const StoredView v{RingView{*w, g, u}};
   PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
     const PetscInt ijk[3] = {i, j, k};
     e.add(g, st, m, v, c, ijk);

@@ -50,10 +50,10 @@ bool wants_help(int argc, char** argv) {
 }
 
 // What the run holds per cell, for the memory estimate: read before the TS exists.
-RunShape run_shape(const Scene& scene, const Params& p) {
+RunShape run_shape(const Scene& scene, const Params& p, int nmax) {
   RunShape r;
   r.cells = static_cast<double>(scene.n[0]) * scene.n[1] * (scene.dim == 3 ? scene.n[2] : 1);
-  r.dof = scene.K + 1;
+  r.dof = state_dof(nmax);
   char type[64] = "euler";
   PetscOptionsGetString(nullptr, nullptr, "-ts_type", type, sizeof type, nullptr);
   r.ts_type = type;
@@ -71,14 +71,18 @@ PetscErrorCode simulate(int* exit_code) {
   const Options opts(pfsinter_option_table());
   const Params p = read_params(opts);
   const Scene scene = build_scene(p);
+  // N_max from the initial state's grain lists (or -phases_max), before anything is allocated.
+  const PhasesMax phases = scene_phases_max(comm, scene, p);
   const long long n[3] = {scene.n[0], scene.n[1], scene.n[2]};
-  check_index_range(n, scene.dim, scene.K + 1);
-  check_memory(comm, run_shape(scene, p));
+  check_index_range(n, scene.dim, state_dof(phases.nmax));
+  check_memory(comm, run_shape(scene, p, phases.nmax));
 
   // Limited advection reads two cells upstream: a wider ghost layer only when grains move.
   GrainMotion motion(comm, p.motion);
   Grid grid;
-  PetscCall(grid_create(comm, scene.dim, scene.n, scene.K, p.model.dx, motion.moves() ? 2 : 1, &grid));
+  PetscCall(grid_create(comm, scene.dim, scene.n, phases.nmax,
+                        static_cast<PetscInt>(scene.grains.size()), p.model.dx,
+                        motion.moves() ? 2 : 1, &grid));
   Stepper st;
   st.grid = &grid;
   st.scene = &scene;
@@ -116,7 +120,7 @@ PetscErrorCode simulate(int* exit_code) {
   if (scene.dim == 3) grid_size += " x " + std::to_string(scene.n[2]);
   PetscCall(PetscPrintf(comm, "pfsinter: scene %s, %dD grid %s, %s, %s, end time %s\n",
                         scene.kind.c_str(), scene.dim, grid_size.c_str(),
-                        count_of(scene.K, "slot").c_str(),
+                        describe_phases_max(phases).c_str(),
                         count_of(static_cast<long long>(scene.grains.size()), "grain").c_str(),
                         format_number(st.t_end).c_str()));
   PetscCall(note_third_phase_bound(comm, scene, p.model));

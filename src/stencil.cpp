@@ -1,5 +1,7 @@
 #include "pfsinter/stencil.hpp"
 
+#include "pfsinter/phases.hpp"
+
 namespace pfs {
 
 namespace {
@@ -8,7 +10,7 @@ inline void set_bit(std::uint64_t* mask, int a) { mask[a >> 6] |= std::uint64_t(
 
 void fill_cell_cache(const Grid& g, const Box& b, const ModelParams& m, const PetscScalar* u,
                      CellCache* cc) {
-  const int K = g.K, n = K + 1, dof = g.dof();
+  const int K = static_cast<int>(g.n_grains), n = K + 1, dof = g.dof();
   const PetscInt cells = b.ghosted_cells();
   cc->n = n;
   cc->words = (n + 63) / 64;
@@ -21,8 +23,11 @@ void fill_cell_cache(const Grid& g, const Box& b, const ModelParams& m, const Pe
     const PetscScalar* uc = u + c * dof;
     double* p = &cc->phase[static_cast<size_t>(c) * n];
     std::uint64_t* mk = &cc->mask[static_cast<size_t>(c) * cc->words];
-    p[model::kVapour] = vapour_fraction(uc, K);
-    for (int s = 0; s < K; ++s) p[1 + s] = uc[g.slot(s)];
+    p[model::kVapour] = vapour_fraction(uc, g.nmax);
+    for (int s = 0; s < K; ++s) p[1 + s] = 0.0;
+    int ids[kMaxPhases];
+    const int ni = read_ids(g, uc, ids);
+    for (int e = 0; e < ni; ++e) p[1 + ids[e]] = uc[g.value(e)];
     // One pass for the sums and the mask; h_S, M and h_s then visit the non-zero grains only
     // (a zero phase adds exactly nothing to any of them).
     model::Sums sm;

@@ -7,7 +7,9 @@
 #include "pfsinter/checkpoint.hpp"
 #include "pfsinter/imex.hpp"
 #include "pfsinter/options.hpp"
+#include "pfsinter/phases.hpp"
 #include "pfsinter/projection.hpp"
+#include "pfsinter/relist.hpp"
 #include "pfsinter/ts_fused.hpp"
 
 namespace pfs {
@@ -62,37 +64,43 @@ PetscErrorCode local_state(Stepper* s, Vec U) {
   PetscCall(VecGetLocalSize(s->Uloc, &n));
   PetscCall(VecGetArray(s->Uloc, &u));
   const int dof = s->grid->dof();
-  for (PetscInt c = 0; c < n / dof; ++c) project_cell(u + c * dof, s->grid->K);
+  for (PetscInt c = 0; c < n / dof; ++c) project_cell(u + c * dof, s->grid->nmax);
   PetscCall(VecRestoreArray(s->Uloc, &u));
   PetscFunctionReturn(0);
 }
 
-// -test_noise: A ξ on every slot rate, ξ uniform in [−1, 1] from a hash of (global cell, slot,
-// evaluation count), so the noise is the same on any number of ranks.
-PetscErrorCode add_noise(Stepper* s, Vec F) {
+// -test_noise: A ξ on the rate of every grain a cell stores, ξ uniform in [−1, 1] from a hash of
+// (global cell, grain, evaluation count), so the noise is the same on any number of ranks.
+PetscErrorCode add_noise(Stepper* s, Vec U, Vec F) {
   PetscFunctionBeginUser;
   const double A = s->run.test_noise;
   ++s->rhs_calls;
   if (A <= 0) PetscFunctionReturn(0);
+  const Grid& g = *s->grid;
   Box b;
-  PetscCall(grid_box(*s->grid, &b));
+  PetscCall(grid_box(g, &b));
   PetscScalar* f;
+  const PetscScalar* u;
   PetscCall(VecGetArray(F, &f));
-  const int dof = s->grid->dof();
+  PetscCall(VecGetArrayRead(U, &u));
+  const int dof = g.dof();
   for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
     for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
       for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
-        const unsigned long long cell =
-            static_cast<unsigned long long>((k * s->grid->N[1] + j) * s->grid->N[0] + i);
-        for (int sl = 0; sl < s->grid->K; ++sl) {
-          unsigned long long z = (cell * 64 + sl) * 0x9E3779B97F4A7C15ULL + s->rhs_calls * 0xBF58476D1CE4E5B9ULL;
+        const unsigned long long cell = static_cast<unsigned long long>((k * g.N[1] + j) * g.N[0] + i);
+        const PetscInt o = b.oindex(i, j, k) * dof;
+        int ids[kMaxPhases];
+        const int n = read_ids(g, u + o, ids);
+        for (int e = 0; e < n; ++e) {
+          unsigned long long z = ((cell << kIdBits) + ids[e]) * 0x9E3779B97F4A7C15ULL + s->rhs_calls * 0xBF58476D1CE4E5B9ULL;
           z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;  // splitmix64 finaliser
           z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
           z ^= z >> 31;
           const double xi = 2.0 * (static_cast<double>(z >> 11) * 0x1.0p-53) - 1.0;
-          f[b.oindex(i, j, k) * dof + s->grid->slot(sl)] += A * xi;
+          f[o + g.value(e)] += A * xi;
         }
       }
+  PetscCall(VecRestoreArrayRead(U, &u));
   PetscCall(VecRestoreArray(F, &f));
   PetscFunctionReturn(0);
 }
@@ -105,7 +113,7 @@ PetscErrorCode rhs_callback(TS ts, PetscReal, Vec U, Vec F, void* ctx) {
   PetscCall(local_state(s, U));
   const AdvectionField* adv = (s->motion && s->motion->moves()) ? &s->motion->field() : nullptr;
   PetscCall(rhs_evaluate(*s->grid, s->model, s->Uloc, F, &s->work, adv, !s->imex));
-  PetscCall(add_noise(s, F));
+  PetscCall(add_noise(s, U, F));
   PetscCall(inject_nan(s, ts, F));
   s->time_fields += MPI_Wtime() - t0;
   PetscFunctionReturn(0);
@@ -156,7 +164,7 @@ PetscErrorCode ijacobian_callback(TS, PetscReal, Vec U, Vec, PetscReal shift, Ma
   PetscFunctionReturn(0);
 }
 
-// What is wrong with a state, or "" : a non-finite value anywhere, or slots that leave the
+// What is wrong with a state, or "" : a non-finite value anywhere, or values that leave the
 // simplex by more than -reject_violation (the projection fixes ~2e-3 at profile feet).
 PetscErrorCode check_state(Stepper* s, Vec U, std::string* what) {
   PetscFunctionBeginUser;
@@ -164,7 +172,7 @@ PetscErrorCode check_state(Stepper* s, Vec U, std::string* what) {
   const PetscScalar* u;
   PetscCall(VecGetLocalSize(U, &n));
   PetscCall(VecGetArrayRead(U, &u));
-  const int dof = s->grid->dof(), K = s->grid->K;
+  const int dof = s->grid->dof(), K = s->grid->nmax;
   double loc[2] = {0, 0};  // [non-finite count, largest violation]
   for (PetscInt c = 0; c < n / dof; ++c) {
     const PetscScalar* v = u + c * dof;
@@ -250,7 +258,13 @@ PetscErrorCode pre_step(TS ts) {
   PetscCall(TSGetTime(ts, &t));
   PetscCall(TSGetTimeStep(ts, &proposed));
   PetscCall(TSGetStepNumber(ts, &s->step_prev));
-  if (!s->fused) PetscCall(VecCopy(U, s->Ugood));
+  if (!s->fused) {
+    // The general path's list update (relist.hpp): the grains that may enter a cell this step.
+    double short_cells;
+    PetscCall(relist_state(*s->grid, U, s->Uloc, &short_cells));
+    s->relist_short += short_cells;
+    PetscCall(VecCopy(U, s->Ugood));
+  }
   s->t_prev = t;
   // The fused step's sweep reduced the state it wrote: its stable step costs no pass.
   bool scattered = false;
@@ -305,7 +319,7 @@ PetscErrorCode pre_step(TS ts) {
       const double t0 = MPI_Wtime();
       PetscCall(s->motion->update(*s->grid, s->model, U, s->Uloc, dt_motion * mp.interval,
                                   &s->motion_report));
-      scattered = true;  // the update leaves the (remapped) U in Uloc
+      scattered = true;  // the update leaves U in Uloc
       s->time_motion += MPI_Wtime() - t0;
       if (!s->motion_report.failure.empty()) {
         PetscCall(stop_before_step(s, U, s->motion_report.failure));
@@ -444,6 +458,8 @@ PetscErrorCode post_step(TS ts) {
   double viol;
   if (s->fused) {  // projected in the sweep, which also reduced the new state
     viol = s->trial.max_violation;
+    s->dropped += s->trial.dropped;
+    s->overflow_cells += s->trial.overflow_cells;
     s->red = s->trial;
     s->have_red = true;
   } else {
@@ -550,8 +566,8 @@ PetscErrorCode stepper_setup(Stepper* s) {
   // Scheme options of the other types are not errors: one options file serves every type.
   // Their values are checked all the same, on a TS of their type that is thrown away.
   PetscCall(check_other_scheme_options(comm, type));
-  // Forward Euler is the fused step, unless -test_noise asks for noise on every slot's rate
-  // (the general path: it makes every slot active everywhere).
+  // Forward Euler is the fused step, unless -test_noise asks for noise on every stored grain's
+  // rate (the general path).
   if (!std::strcmp(type, TSEULER) && s->run.test_noise <= 0) {
     PetscCall(TSSetType(s->ts, kTSFusedEuler));
     PetscCall(ts_fused_set_step(s->ts, fused_step_callback, s));
@@ -567,7 +583,7 @@ PetscErrorCode stepper_setup(Stepper* s) {
     PetscCall(TSSetIJacobian(s->ts, s->J, s->J, ijacobian_callback, s));
     // Defaults of the implicit solve (the system is SPD and linear in c for the stage's φ):
     // CG + Jacobi (rank-independent); |F| <= max(1e-8, 1e-9 |F0|) (Newton reaches it in two
-    // iterations: the first settles the stage's slots, the second c) and a Krylov
+    // iterations: the first settles the stage's phases, the second c) and a Krylov
     // residual <= 1e-10 relative keep ∫c to ~1e-13 per step (measured). The options
     // database is read again afterwards, so -snes_*/-ksp_*/-pc_* and -snes_fd_color win.
     SNES snes;

@@ -3,9 +3,11 @@
 #include <petsclog.h>
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 
 #include "pfsinter/model.hpp"
+#include "pfsinter/phases.hpp"
 #include "pfsinter/projection.hpp"
 #include "pfsinter/stencil.hpp"
 
@@ -17,10 +19,8 @@ void SweepWork::resize(const Grid& g, const Box& b, PetscInt rows) {
   plane_stride = g.dim == 2 ? b.gm[0] : b.gm[0] * b.gm[1];
   plane_size = g.dim == 2 ? b.gm[0] : std::min(rows, b.gm[1]) * b.gm[0];
   tile_first = 0;
-  words = (g.K + 1 + 63) / 64;
   const size_t n = static_cast<size_t>(planes) * static_cast<size_t>(plane_size);
   if (ring.size() < n) ring.assign(n, Derived{});
-  if (mask.size() < n * words) mask.assign(n * words, 0);
   plane_base.resize(b.gm[outer]);
   for (PetscInt p = 0; p < b.gm[outer]; ++p) plane_base[p] = (p % planes) * plane_size;
 }
@@ -34,67 +34,44 @@ PetscInt sweep_tile_rows(const Grid& g, const Box& b) {
   return std::max<PetscInt>(rows, 8 + 2 * sw);
 }
 
-namespace {
-
-inline void set_bit(std::uint64_t* mask, int a) { mask[a >> 6] |= std::uint64_t(1) << (a & 63); }
-
-}  // namespace
+void derive_cell(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d) {
+  // The stored values in entry order (empty entries are 0 and add nothing): their sum (the
+  // vapour) and Σφ², then h_S, M from the sums.
+  const int nmax = g.nmax;
+  double ss = 0, sq = 0;
+  for (int k = 0; k < nmax; ++k) {
+    const double q = uc[k];
+    ss += q;
+    sq += q * q;
+  }
+  double pv = 1.0 - ss;
+  if (pv < 1e-14 && pv > -1e-14) pv = 0.0;  // vapour_fraction's snap
+  const double s1 = pv + ss;
+  model::Sums sm;
+  sm.s1 = s1;
+  sm.s2 = 0.5 * (s1 * s1 - (sq + pv * pv));
+  double hs = 0, sg = 0, sgq = 0;
+  for (int k = 0; k < nmax; ++k) {
+    const double v = uc[k];
+    if (!(v > 0)) continue;  // a zero phase adds exactly nothing
+    hs += model::h_from_sums(sm, v);
+    sg += v;
+    sgq += v * v;
+  }
+  d->phi_v = pv;
+  d->hs = hs;
+  d->s1 = sm.s1;
+  d->s2 = sm.s2;
+  d->mu = model::mu_from_c(m, uc[g.conc()], hs);
+  d->mob = model::mobility_from_sums(m, pv, sg, sgq, hs);
+}
 
 void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const PetscScalar* u,
                       SweepWork* w, PetscInt p) {
-  const int K = g.K, dof = g.dof(), words = w->words;
+  const int dof = g.dof();
   const PetscInt ps = w->plane_size, first = (p - b.gs[w->outer]) * w->plane_stride + w->tile_first;
   const PetscInt base = w->plane_base[p - b.gs[w->outer]];
-  for (PetscInt off = 0; off < ps; ++off) {
-    const PetscScalar* uc = u + (first + off) * dof;
-    SweepWork::Derived& d = w->ring[base + off];
-    std::uint64_t* mk = &w->mask[static_cast<size_t>(base + off) * words];
-    // One pass over the slots: their sum (the vapour), Σφ² and the mask, without branches
-    // (an interface cell's slots are positive or not unpredictably).
-    double ss = 0, sq = 0;
-    if (words == 1) {
-      std::uint64_t bits = 0;
-      for (int s = 0; s < K; ++s) {
-        const double q = uc[s];
-        ss += q;
-        sq += q * q;
-        bits |= static_cast<std::uint64_t>(q > 0) << (1 + s);
-      }
-      mk[0] = bits;
-    } else {
-      for (int q = 0; q < words; ++q) mk[q] = 0;
-      for (int s = 0; s < K; ++s) {
-        const double q = uc[s];
-        ss += q;
-        sq += q * q;
-        if (q > 0) set_bit(mk, 1 + s);
-      }
-    }
-    double pv = 1.0 - ss;
-    if (pv < 1e-14 && pv > -1e-14) pv = 0.0;  // vapour_fraction's snap
-    if (pv > 0) mk[0] |= 1;
-    const double s1 = pv + ss;
-    sq += pv * pv;
-    model::Sums sm;
-    sm.s1 = s1;
-    sm.s2 = 0.5 * (s1 * s1 - sq);
-    double hs = 0, sg = 0, sgq = 0;
-    for (int q = 0; q < words; ++q)
-      for (std::uint64_t bits = mk[q] & (q == 0 ? ~std::uint64_t(1) : ~std::uint64_t(0)); bits;
-           bits &= bits - 1) {
-        const int a = 64 * q + __builtin_ctzll(bits);
-        const double v = uc[a - 1];
-        hs += model::h_from_sums(sm, v);
-        sg += v;
-        sgq += v * v;
-      }
-    d.phi_v = pv;
-    d.hs = hs;
-    d.s1 = sm.s1;
-    d.s2 = sm.s2;
-    d.mu = model::mu_from_c(m, uc[K], hs);
-    d.mob = model::mobility_from_sums(m, pv, sg, sgq, hs);
-  }
+  for (PetscInt off = 0; off < ps; ++off) derive_cell(g, m, u + (first + off) * dof, &w->ring[base + off]);
 }
 
 namespace {
@@ -119,17 +96,17 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
   Box b;
   PetscCall(grid_box(g, &b));
   const Stencil st(g, b);
-  const int n = g.K + 1, dof = g.dof(), words = (g.K + 1 + 63) / 64, od = g.dim - 1;
+  const int dof = g.dof(), od = g.dim - 1;
   const bool advect = adv && adv->active;
   const double inv_dx = 1.0 / g.dx, inv_dx2 = inv_dx * inv_dx;
+  // The active list holds at most the vapour and the grains stored in 7 cells.
+  const int n = 1 + 7 * g.nmax;
   std::vector<int> list(n);
   // Values of the listed phases at the cell and its (up to 6) face neighbours, the forces.
   std::vector<double> vals(7 * static_cast<size_t>(n)), grad(n), force(n), chem(n), rate(n), a_s(n),
       scratch(4 * static_cast<size_t>(n)), sup(n), adv_rate(n);
   std::vector<int> iscratch(2 * static_cast<size_t>(n));
-  auto value = [&](PetscInt c, int a) {
-    return a == model::kVapour ? w->ring[w->ring_index(c)].phi_v : u[c * dof + (a - 1)];
-  };
+  CellPhases cp[7];
   double flops = 0;
   PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
         const PetscInt r0 = w->ring_index(c);
@@ -144,19 +121,52 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
           else
             rn[q] = r0 + delta;
         }
+        // The active list: the vapour where any of the 7 cells holds it, then the union of the
+        // grains with a positive value there (ascending phase index 1 + id, merged).
         int na = 0;
-        for (int q = 0; q < words; ++q) {
-          std::uint64_t bits = w->mask[static_cast<size_t>(r0) * words + q];
-          for (int e = 0; e < f.count; ++e) bits |= w->mask[static_cast<size_t>(rn[e]) * words + q];
-          for (; bits; bits &= bits - 1) list[na++] = 64 * q + __builtin_ctzll(bits);
+        bool vapour = w->ring[r0].phi_v > 0;
+        read_cell(g, u + c * dof, &cp[0]);
+        for (int q = 0; q < f.count; ++q) {
+          vapour = vapour || w->ring[rn[q]].phi_v > 0;
+          read_cell(g, u + f.idx[q] * dof, &cp[q + 1]);
         }
+        if (vapour) list[na++] = model::kVapour;
+        {
+          int pos[7] = {0, 0, 0, 0, 0, 0, 0};
+          for (;;) {
+            int next = INT_MAX;
+            for (int q = 0; q <= f.count; ++q) {
+              const CellPhases& e = cp[q];
+              while (pos[q] < e.n && !(e.v[pos[q]] > 0)) ++pos[q];
+              if (pos[q] < e.n && e.id[pos[q]] < next) next = e.id[pos[q]];
+            }
+            if (next == INT_MAX) break;
+            list[na++] = 1 + next;
+            for (int q = 0; q <= f.count; ++q)
+              if (pos[q] < cp[q].n && cp[q].id[pos[q]] == next) ++pos[q];
+          }
+        }
+        // vals[q * n + a]: phase list[a] at cell q (0: the cell, 1 + q: face neighbour q).
+        auto gather = [&](int q, const SweepWork::Derived& d, double* v) {
+          const CellPhases& e = cp[q];
+          int p = 0;
+          for (int a = 0; a < na; ++a) {
+            if (model::is_vapour(list[a])) {
+              v[a] = d.phi_v;
+              continue;
+            }
+            const int id = list[a] - 1;
+            while (p < e.n && e.id[p] < id) ++p;
+            v[a] = (p < e.n && e.id[p] == id) ? e.v[p] : 0.0;
+          }
+        };
         CellRates cr;
         cr.na = na;
         cr.list = list.data();
         cr.vals = vals.data();
         cr.rate = rate.data();
-        for (int a = 0; a < na; ++a) vals[a] = value(c, list[a]);
         const SweepWork::Derived& d0 = w->ring[r0];
+        gather(0, d0, vals.data());
         if (na == 0 || (na == 1 && model::is_vapour(list[0]))) {
           // Vapour only: M = 0 and h = 0 throughout the stencil, every rate is exactly zero.
           cr.kind = CellKind::Vapour;
@@ -179,7 +189,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
             const double* pn[6];
             for (int q = 0; q < f.count; ++q) {
               double* v = &vals[static_cast<size_t>(q + 1) * n];
-              for (int a = 0; a < na; ++a) v[a] = value(f.idx[q], list[a]);
+              gather(q + 1, w->ring[rn[q]], v);
               pn[q] = v;
             }
             model::listed_forces(vals.data(), pn, f.count, list.data(), na, d0.mu, inv_dx, m,
@@ -196,18 +206,18 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
               int grains = 0;
               for (int a = 0; a < na; ++a) {
                 if (model::is_vapour(list[a])) continue;
-                const int s = list[a] - 1;
-                // The slot's φ, and the solid moving with its grains: J = Σ h_s v_s (the
+                const int gid = list[a] - 1;
+                // The grain's φ, and the solid moving with its grain: J = Σ h_g v_g (the
                 // excess form).
                 double div_h;
                 advective_divergence_pair(
-                    g, b, st, *adv, s, [&](PetscInt cc) { return u[cc * dof + s]; },
+                    g, b, st, *adv, gid, [&](PetscInt cc) { return value_of(g, u + cc * dof, gid); },
                     [&](PetscInt cc) {
                       const SweepWork::Derived& dd = w->ring[w->ring_index(cc)];
                       model::Sums sm;
                       sm.s1 = dd.s1;
                       sm.s2 = dd.s2;
-                      return model::h_from_sums(sm, u[cc * dof + s]);
+                      return model::h_from_sums(sm, value_of(g, u + cc * dof, gid));
                     },
                     i, j, k, &a_s[a], &div_h);
                 ++grains;
@@ -262,14 +272,17 @@ CellState cell_state(const double* vals, const int* list, int n, double c, const
 
 PetscErrorCode reduce(const Grid& g, const ModelParams& m, StepReductions* r) {
   PetscFunctionBeginUser;
-  double loc[4] = {r->max_mob_over_chi, -r->min_tau_over_gamma, r->max_violation, r->nonfinite},
-         glob[4];
+  double loc[6] = {r->max_mob_over_chi, -r->min_tau_over_gamma, r->max_violation, r->nonfinite,
+                   r->dropped, r->overflow_cells},
+         glob[6];
   PetscCallMPI(MPI_Allreduce(loc, glob, 3, MPI_DOUBLE, MPI_MAX, PetscObjectComm((PetscObject)g.da)));
-  PetscCallMPI(MPI_Allreduce(&loc[3], &glob[3], 1, MPI_DOUBLE, MPI_SUM, PetscObjectComm((PetscObject)g.da)));
+  PetscCallMPI(MPI_Allreduce(&loc[3], &glob[3], 3, MPI_DOUBLE, MPI_SUM, PetscObjectComm((PetscObject)g.da)));
   r->max_mob_over_chi = glob[0] / m.chi;
   r->min_tau_over_gamma = -glob[1];
   r->max_violation = glob[2];
   r->nonfinite = glob[3];
+  r->dropped = glob[4];
+  r->overflow_cells = glob[5];
   PetscFunctionReturn(0);
 }
 
@@ -282,14 +295,21 @@ PetscErrorCode rhs_sweep(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, S
   PetscScalar* fa;
   PetscCall(VecGetArrayRead(Uloc, &u));
   PetscCall(VecGetArray(F, &fa));
-  const int K = g.K, dof = g.dof();
-  PetscCall(sweep(g, m, u, w, adv, diffusion, x, [&](PetscInt o, PetscInt, const CellRates& cr) {
+  const int dof = g.dof(), nmax = g.nmax;
+  PetscCall(sweep(g, m, u, w, adv, diffusion, x, [&](PetscInt o, PetscInt c, const CellRates& cr) {
     PetscScalar* out = fa + o * dof;
-    for (int s = 0; s < K; ++s) out[s] = 0.0;
-    out[K] = cr.dc;
+    for (int e = 0; e < dof; ++e) out[e] = 0.0;  // the id words' rate is 0
+    out[g.conc()] = cr.dc;
     if (cr.kind != CellKind::Interface) return;
-    for (int a = 0; a < cr.na; ++a)
-      if (!model::is_vapour(cr.list[a])) out[cr.list[a] - 1] = cr.rate[a];
+    // The rate of each stored grain; a listed grain the cell does not store gets none (the
+    // pre-step of the general path stores the neighbours' grains, stepper.cpp).
+    int ids[kMaxPhases];
+    const int ns = read_ids(g, u + c * dof, ids);
+    int a = 0;
+    for (int e = 0; e < ns && e < nmax; ++e) {
+      while (a < cr.na && cr.list[a] < 1 + ids[e]) ++a;
+      if (a < cr.na && cr.list[a] == 1 + ids[e]) out[g.value(e)] = cr.rate[a];
+    }
   }));
   PetscCall(VecRestoreArrayRead(Uloc, &u));
   PetscCall(VecRestoreArray(F, &fa));
@@ -304,65 +324,76 @@ PetscErrorCode fused_euler_step(const Grid& g, const ModelParams& m, Vec Uloc, V
   PetscScalar* un;
   PetscCall(VecGetArrayRead(Uloc, &u));
   PetscCall(VecGetArray(U, &un));
-  const int K = g.K, dof = g.dof();
+  const int dof = g.dof(), nmax = g.nmax;
+  const double dv = g.cell_volume();
   StepReductions r;
   double max_mob = 0;
-  std::vector<double> nv(K + 1);
-  std::vector<int> nl(K + 1);
+  std::vector<double> nv(1 + 7 * static_cast<size_t>(nmax));
+  std::vector<int> nl(1 + 7 * static_cast<size_t>(nmax));
   PetscCall(sweep(g, m, u, w, adv, true, x, [&](PetscInt o, PetscInt c, const CellRates& cr) {
     PetscScalar* cell = un + o * dof;
     const double* old = u + c * dof;
     if (cr.kind == CellKind::Vapour) return;  // nothing changes, M = 0
-    const double cnew = old[K] + dt * cr.dc;
+    const double cnew = old[g.conc()] + dt * cr.dc;
     if (!std::isfinite(cnew)) r.nonfinite += 1;
-    cell[K] = cnew;
+    cell[g.conc()] = cnew;
     if (cr.kind == CellKind::Bulk) {
       // φ unchanged: M is the one of the start of the step; one phase: no phase limit.
       max_mob = std::max(max_mob, w->ring[w->ring_index(c)].mob);
       return;
     }
-    // New grain values of the listed slots (the others are zero and stay so).
+    // New values of the listed grains (cr.vals holds each at the cell, 0 where not stored).
     int ng = 0;
     double sum = 0, viol = 0;
     bool finite = true;
     for (int a = 0; a < cr.na; ++a) {
       if (model::is_vapour(cr.list[a])) continue;
-      const double v = old[cr.list[a] - 1] + dt * cr.rate[a];
+      const double v = cr.vals[a] + dt * cr.rate[a];
       finite = finite && std::isfinite(v);
       viol = std::max(viol, std::max(-v, v - 1.0));
       sum += v;
-      nl[ng] = cr.list[a];
+      nl[ng] = cr.list[a] - 1;
       nv[ng++] = v;
     }
     viol = std::max(viol, sum - 1.0);
     if (!finite) r.nonfinite += 1;
     r.max_violation = std::max(r.max_violation, viol);
-    // The simplex projection on the listed slots: the others are zero, add nothing to its
+    // The simplex projection on the listed grains: the others are zero, add nothing to its
     // sums and stay zero (θ ≥ 0), so this is project_cell of the whole cell to the bit.
     project_cell(nv.data(), ng);
-    for (int a = 0; a < ng; ++a) cell[nl[a] - 1] = nv[a];
+    // The new list: the grains with a positive value, ids ascending.
+    int nz = 0;
+    for (int a = 0; a < ng; ++a)
+      if (nv[a] > 0) nv[nz] = nv[a], nl[nz++] = nl[a];
+    if (nz > nmax) {
+      // More grains than N_max: the smallest go, the kept ones share their amount in proportion
+      // (Σφ and so the vapour unchanged; c is untouched, μ absorbs the change of h_S).
+      r.overflow_cells += 1;
+      double total = 0, kept = 0;
+      for (int a = 0; a < nz; ++a) total += nv[a];
+      while (nz > nmax) {
+        int small = 0;
+        for (int a = 1; a < nz; ++a)
+          if (nv[a] < nv[small]) small = a;
+        r.dropped += nv[small] * dv;
+        for (int a = small; a + 1 < nz; ++a) nv[a] = nv[a + 1], nl[a] = nl[a + 1];
+        --nz;
+      }
+      for (int a = 0; a < nz; ++a) kept += nv[a];
+      for (int a = 0; a < nz; ++a) nv[a] *= total / kept;
+    }
+    write_cell(g, cell, nl.data(), nv.data(), nz);
     // The new state's reductions, from its non-zero phases exactly as the next fill sees them.
     double vs = 0;
-    for (int s = 0; s < ng; ++s) vs += nv[s];
+    for (int e = 0; e < nz; ++e) vs += nv[e];
     double pv = 1.0 - vs;
     if (pv < 1e-14 && pv > -1e-14) pv = 0.0;
-    double sv[64];
-    int sl[64];
-    std::vector<double> big_v;
-    std::vector<int> big_l;
-    double* vv = sv;
-    int* ll = sl;
-    if (ng + 1 > 64) {
-      big_v.resize(ng + 1);
-      big_l.resize(ng + 1);
-      vv = big_v.data();
-      ll = big_l.data();
-    }
-    int nz = 0;
-    if (pv > 0) vv[nz] = pv, ll[nz++] = model::kVapour;
-    for (int a = 0; a < ng; ++a)
-      if (nv[a] > 0) vv[nz] = nv[a], ll[nz++] = nl[a];
-    const CellState st = cell_state(vv, ll, nz, cnew, m);
+    double vv[kMaxPhases + 1];
+    int ll[kMaxPhases + 1];
+    int nc = 0;
+    if (pv > 0) vv[nc] = pv, ll[nc++] = model::kVapour;
+    for (int a = 0; a < nz; ++a) vv[nc] = nv[a], ll[nc++] = 1 + nl[a];
+    const CellState st = cell_state(vv, ll, nc, cnew, m);
     max_mob = std::max(max_mob, st.mob);
     r.min_tau_over_gamma = std::min(r.min_tau_over_gamma, st.tau_gamma);
   }));
@@ -386,21 +417,23 @@ PetscErrorCode state_reductions(const Grid& g, const ModelParams& m, Vec Uloc, S
   PetscCall(grid_box(g, &b));
   const PetscScalar* u;
   PetscCall(VecGetArrayRead(Uloc, &u));
-  const int K = g.K, dof = g.dof();
-  std::vector<double> vals(K + 1);
-  std::vector<int> list(K + 1);
+  const int dof = g.dof();
+  double vals[kMaxPhases + 1];
+  int list[kMaxPhases + 1];
+  CellPhases p;
   StepReductions r;
   double max_mob = 0;
   for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
     for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
       for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
         const PetscScalar* uc = u + b.gindex(i, j, k) * dof;
+        read_cell(g, uc, &p);
         int nz = 0;
-        const double pv = vapour_fraction(uc, K);
+        const double pv = vapour_fraction(uc, g.nmax);
         if (pv > 0) vals[nz] = pv, list[nz++] = model::kVapour;
-        for (int s = 0; s < K; ++s)
-          if (uc[s] > 0) vals[nz] = uc[s], list[nz++] = 1 + s;
-        const CellState st = cell_state(vals.data(), list.data(), nz, uc[K], m);
+        for (int e = 0; e < p.n; ++e)
+          if (p.v[e] > 0) vals[nz] = p.v[e], list[nz++] = 1 + p.id[e];
+        const CellState st = cell_state(vals, list, nz, uc[g.conc()], m);
         max_mob = std::max(max_mob, st.mob);
         r.min_tau_over_gamma = std::min(r.min_tau_over_gamma, st.tau_gamma);
       }

@@ -9,12 +9,11 @@
 #include "pfsinter/grain_sweep.hpp"
 #include "pfsinter/mdi_absorption.hpp"
 #include "pfsinter/model.hpp"
-#include "pfsinter/slot_remap.hpp"
 
 namespace pfs {
 
-double surface_weight(double phi_v, double phi_s, bool truncated, double g_T) {
-  const double pp = phi_v * phi_s;
+double surface_weight(double phi_v, double phi_g, bool truncated, double g_T) {
+  const double pp = phi_v * phi_g;
   return (truncated && pp < g_T) ? 0.0 : 4.0 * pp;
 }
 
@@ -32,14 +31,7 @@ PetscErrorCode GrainMotion::init(const Grid& g, const Scene& s, Vec U) {
   for (size_t i = 0; i < s.grains.size(); ++i) {
     Grain gr;
     gr.id = static_cast<PetscInt>(i);
-    gr.slot = s.grains[i].slot;
     for (int d = 0; d < 3; ++d) gr.x[d] = s.grains[i].centre[d];
-    // The shape's volume until the first update measures it: the nearest-grain buckets of
-    // that update take their size from it (with no mass they were 4 cells wide, and 97 % of
-    // the 51 packing's first lookups fell back to the search over all of a slot's grains).
-    const GrainSpec& sp = s.grains[i];
-    gr.mass = sp.is_block() ? (g.dim == 3 ? 8 * sp.half[0] * sp.half[1] * sp.half[2] : 4 * sp.half[0] * sp.half[1])
-                            : (g.dim == 3 ? 4.0 / 3.0 * M_PI * std::pow(sp.radius, 3) : M_PI * sp.radius * sp.radius);
     table_.grains.push_back(gr);
   }
   PetscCall(grain_table_update(g, U, &table_));
@@ -48,8 +40,6 @@ PetscErrorCode GrainMotion::init(const Grid& g, const Scene& s, Vec U) {
   field_.active = moves();
   field_.limiter = p_.limiter;
   field_.velocity.assign(table_.grains.size(), Vec3{0, 0, 0});
-  // The owners of (cell, slot), K ints per ghosted cell: only when grains move.
-  if (moves()) PetscCall(advection_owner_map(g, table_, &field_));
   if (p_.model == MotionModel::MDi) {
     // The contact KSP is built at the first velocity update; configuring one now reads the
     // -contact_* options before set-up checks for unused options, and fails early on bad ones.
@@ -75,7 +65,7 @@ std::string GrainMotion::save_state() const {
   o << "grain_table " << table_.grains.size() << "\n";
   for (size_t i = 0; i < table_.grains.size(); ++i) {
     const Grain& g = table_.grains[i];
-    o << g.id << " " << g.slot << " " << g.mass << " " << g.component;
+    o << g.id << " " << g.mass << " " << g.component;
     for (int d = 0; d < 3; ++d) o << " " << g.x[d];
     for (int d = 0; d < 3; ++d) o << " " << field_.velocity[i][d];
     for (int d = 0; d < 3; ++d) o << " " << total_u_[i][d];
@@ -88,7 +78,7 @@ std::string GrainMotion::save_state() const {
   return o.str();
 }
 
-PetscErrorCode GrainMotion::load_state(std::istream& in, const std::string& file, const Grid& g) {
+PetscErrorCode GrainMotion::load_state(std::istream& in, const std::string& file, const Grid& /*g*/) {
   PetscFunctionBeginUser;
   std::string key;
   size_t n = 0;
@@ -99,8 +89,7 @@ PetscErrorCode GrainMotion::load_state(std::istream& in, const std::string& file
                      std::to_string(table_.grains.size()));
   for (size_t i = 0; i < n; ++i) {
     Grain& gr = table_.grains[i];
-    if (!(in >> gr.id >> gr.slot >> gr.mass >> gr.component) || gr.id != static_cast<PetscInt>(i) ||
-        gr.slot < 0 || gr.slot >= g.K)
+    if (!(in >> gr.id >> gr.mass >> gr.component) || gr.id != static_cast<PetscInt>(i))
       throw InputError("checkpoint " + file + ": grain record " + std::to_string(i) + " is malformed");
     for (int d = 0; d < 3; ++d) in >> gr.x[d];
     for (int d = 0; d < 3; ++d) in >> field_.velocity[i][d];
@@ -120,7 +109,6 @@ PetscErrorCode GrainMotion::load_state(std::istream& in, const std::string& file
     last_jumps_[{a, b}] = jmp;
   }
   has_pending_ = false;
-  if (moves()) PetscCall(advection_owner_map(g, table_, &field_));
   PetscFunctionReturn(0);
 }
 
@@ -150,42 +138,8 @@ PetscErrorCode GrainMotion::update(const Grid& g, const ModelParams& m, Vec U, V
   PetscFunctionBeginUser;
   *rep = MotionReport{};
   rep->updated = true;
-  // The grains' masses and barycentres first: they define which grain a slot's cell belongs
-  // to (the nearest barycentre) for everything below. (Taken with the last update's
-  // barycentres instead, cells between two slot-mates change owner and the packings' density
-  // moves by 5e-11 in 40 steps.) Then slot-mates that came closer than two interface widths:
-  // one moves to a free slot.
+  // The grains' masses and barycentres (ADV-μ's F/m, the contact solve's barycentres).
   PetscCall(grain_table_update(g, U, &table_));
-  std::vector<RemapEvent> events;
-  std::vector<CloseMates> close;
-  int unresolved = 0;
-  const double width = M_PI * M_PI * m.eps / 4.0;  // interface width W
-  PetscCall(remap_close_slot_mates(g, U, &table_, 2.0 * width, &events, &unresolved, &close));
-  for (const auto& e : events)
-    PetscCall(PetscPrintf(comm_, "pfsinter: grain %lld moved from slot %d to slot %d (came close to a slot-mate)\n",
-                          static_cast<long long>(e.grain), e.from, e.to));
-  // Between one and two interface widths slot-mates are still apart (their profiles do not
-  // overlap): a note. Closer, the two grains' fields merge into one region of their slot and
-  // the GB between them is lost: the run stops.
-  for (const auto& c : close)
-    if (c.gap < width) {
-      char buf[320];
-      std::snprintf(buf, sizeof buf,
-                    "grains %lld and %lld share slot %d and touch (surface gap %.2f interface "
-                    "widths, no free slot among K = %d): their fields would merge; run with more "
-                    "slots (-slots %d)",
-                    static_cast<long long>(c.a), static_cast<long long>(c.b),
-                    table_.grains[c.a].slot, c.gap / width, g.K, g.K + 1);
-      rep->failure = buf;
-    }
-  if (unresolved > 0 && !warned_no_slot_) {
-    PetscCall(PetscPrintf(comm_, "pfsinter: note: %d grain%s within two interface widths of a slot-mate and no "
-                          "free slot (K = %d; -slots adds some); the run stops if two of them touch\n",
-                          unresolved, unresolved == 1 ? "" : "s", g.K));
-    warned_no_slot_ = true;
-  }
-  rep->remapped = static_cast<PetscInt>(events.size());
-  PetscCall(advection_owner_map(g, table_, &field_));
   PetscCall(DMGlobalToLocal(g.da, U, INSERT_VALUES, Uloc));
   // One pass for everything the model needs (grain_sweep.hpp): the surface sums and the GB
   // integrals (MDi) or ADV-μ's force sums.
@@ -197,8 +151,7 @@ PetscErrorCode GrainMotion::update(const Grid& g, const ModelParams& m, Vec U, V
   spec.gbp.eps = m.eps;
   spec.gbp.g_T = p_.g_T;
   spec.gbp.vapour_max = p_.gb_vapour_max;
-  const OwnerFn owner = [&](PetscInt c, int s, const Vec3&) { return field_.owner_of(c, s); };
-  PetscCall(grain_sweep(g, m, Uloc, &sweep_, owner, table_.grains.size(), spec, &sums_));
+  PetscCall(grain_sweep(g, m, Uloc, &sweep_, spec, &sums_));
   switch (p_.model) {
     case MotionModel::DO:
       break;

@@ -1,7 +1,7 @@
 # Unit tests (gtest inside PETSc) and end-to-end checks of the pfsinter program.
 add_executable(pfsinter_unit unit/petsc_main.cpp unit/test_model.cpp unit/test_rhs.cpp
                unit/test_options.cpp
-               unit/test_motion.cpp unit/test_slot_remap.cpp
+               unit/test_motion.cpp unit/test_phases.cpp
                unit/test_coordination.cpp unit/test_grid_fit.cpp unit/reference_mu_rate.cpp)
 target_link_libraries(pfsinter_unit PRIVATE pfsinter_lib GTest::gtest)
 add_test(NAME unit COMMAND pfsinter_unit)

@@ -1,4 +1,4 @@
-// Conservative advection of the grain slots and of the solid by the grains' rigid-body
+// Conservative advection of the grains' order parameters and of the solid by the grains' rigid-body
 // velocities (MODEL.md §3): finite-volume face fluxes v_f·q_f with a limited (MUSCL)
 // reconstruction of q on the upwind side.
 #pragma once
@@ -33,59 +33,24 @@ inline double face_value(double uu, double u, double d, bool has_uu, Limiter l) 
   return u + 0.5 * limited_slope(u - uu, d - u, l);
 }
 
-// Grain velocities as the RHS sees them: per ghosted cell and slot the owning grain, and
-// the grains' velocities. Empty (`active == false`) in the DO model.
-//
-// The owner (the slot's grain with the nearest barycentre) is found on first use and kept
-// until the next owner map: only cells near a slot's support ever ask, and a search over the
-// slot's grains at every ghosted cell and slot was O(N) per cell (most of a velocity update).
+// Grain velocities as the RHS sees them: per grain id (the stored ids name the grain of every
+// phase, so no owner lookup). Empty (`active == false`) in the DO model.
 struct AdvectionField {
   bool active = false;
   Limiter limiter = Limiter::VanLeer;
-  int K = 0;
   std::vector<Vec3> velocity;  // per grain id
-  PetscInt owner_of(PetscInt cell, int s) const {
-    std::uint32_t& o = owner_[static_cast<size_t>(cell) * K + s];
-    if ((o >> kIdBits) != epoch_)
-      o = (epoch_ << kIdBits) | static_cast<std::uint32_t>(find_owner(cell, s) + 1);
-    return static_cast<PetscInt>(o & kIdMask) - 1;
-  }
-  const double* v(PetscInt cell, int s) const {
-    const PetscInt g = owner_of(cell, s);
-    return g < 0 ? kZero : velocity[g].data();
-  }
-  static constexpr double kZero[3] = {0, 0, 0};
-
- private:
-  friend PetscErrorCode advection_owner_map(const Grid&, const GrainTable&, AdvectionField*);
-  // An entry holds the map's epoch (high 8 bits) and the grain id + 1 (0: none): a new map
-  // is a new epoch, and only every 255th clears the K entries per ghosted cell (a fill of
-  // 270 MB per velocity update on the 212 packing).
-  static constexpr int kIdBits = 24;
-  static constexpr std::uint32_t kIdMask = (1u << kIdBits) - 1;
-  PetscInt find_owner(PetscInt cell, int s) const;
-  mutable std::vector<std::uint32_t> owner_;  // [cell*K + s]
-  std::uint32_t epoch_ = 0;
-  GrainTable table_;                            // barycentres at the time of the map
-  SlotIndex index_;                             // the nearest of the slot's grains, on table_
-  Box box_{};
-  double dx_ = 1;
-  int dim_ = 3;
+  const double* v(int grain) const { return velocity[static_cast<size_t>(grain)].data(); }
 };
 
-// Owner of every ghosted cell in every slot (found lazily, see AdvectionField), from the
-// grain table's current barycentres.
-PetscErrorCode advection_owner_map(const Grid& g, const GrainTable& t, AdvectionField* a);
-
-// Divergence of the advective flux of one cell-centred quantity for slot s at cell (i,j,k):
-// Σ_faces ±v_f q_f / Δx, with q(c) its value at ghosted cell c (a functor, so that it can be
-// read from the state, a cache or the sweep's ring).
+// Divergence of the advective flux of one cell-centred quantity moving with grain `grain` at
+// cell (i,j,k): Σ_faces ±v q_f / Δx, v the grain's velocity, q(c) its value at ghosted cell c
+// (a functor, so that it can be read from the state or the sweep's ring).
 template <class Q>
 double advective_divergence_of(const Grid& g, const Box& b, const Stencil& st,
-                               const AdvectionField& a, int s, const Q& q, PetscInt i, PetscInt j,
+                               const AdvectionField& a, int grain, const Q& q, PetscInt i, PetscInt j,
                                PetscInt k) {
   const PetscInt c = b.gindex(i, j, k), ijk[3] = {i, j, k};
-  const double* vc = a.v(c, s);  // the cell's side of all its faces: looked up once
+  const double* v = a.v(grain);
   double div = 0;
   for (int d = 0; d < g.dim; ++d) {
     const PetscInt e = st.stride(d);
@@ -95,8 +60,7 @@ double advective_divergence_of(const Grid& g, const Box& b, const Stencil& st,
       if (nb_index < 0 || nb_index >= g.N[d]) continue;  // zero flux through the boundary
       const PetscInt lo = side < 0 ? c - e : c, hi = side < 0 ? c : c + e;  // lo → hi along +d
       const PetscInt lo_idx = side < 0 ? ijk[d] - 1 : ijk[d];
-      const double* vn = a.v(side < 0 ? lo : hi, s);
-      const double vf = side < 0 ? 0.5 * (vn[d] + vc[d]) : 0.5 * (vc[d] + vn[d]);
+      const double vf = v[d];
       if (vf == 0.0) continue;
       double qf;
       if (vf > 0) {
@@ -112,15 +76,15 @@ double advective_divergence_of(const Grid& g, const Box& b, const Stencil& st,
   return div / g.dx;
 }
 
-// The same for two quantities advected by slot s's velocity (the slot's φ and its share of the
+// The same for two quantities advected by one grain's velocity (its φ and its share of the
 // solid h_s): the face velocities and upwind sides are found once for both, each result equal
 // to the bit to advective_divergence_of of that quantity alone.
 template <class Q1, class Q2>
 void advective_divergence_pair(const Grid& g, const Box& b, const Stencil& st,
-                               const AdvectionField& a, int s, const Q1& q1, const Q2& q2,
+                               const AdvectionField& a, int grain, const Q1& q1, const Q2& q2,
                                PetscInt i, PetscInt j, PetscInt k, double* div1, double* div2) {
   const PetscInt c = b.gindex(i, j, k), ijk[3] = {i, j, k};
-  const double* vc = a.v(c, s);
+  const double* v = a.v(grain);
   double d1 = 0, d2 = 0;
   for (int d = 0; d < g.dim; ++d) {
     const PetscInt e = st.stride(d);
@@ -129,8 +93,7 @@ void advective_divergence_pair(const Grid& g, const Box& b, const Stencil& st,
       if (nb_index < 0 || nb_index >= g.N[d]) continue;
       const PetscInt lo = side < 0 ? c - e : c, hi = side < 0 ? c : c + e;
       const PetscInt lo_idx = side < 0 ? ijk[d] - 1 : ijk[d];
-      const double* vn = a.v(side < 0 ? lo : hi, s);
-      const double vf = side < 0 ? 0.5 * (vn[d] + vc[d]) : 0.5 * (vc[d] + vn[d]);
+      const double vf = v[d];
       if (vf == 0.0) continue;
       double f1, f2;
       if (vf > 0) {
@@ -150,9 +113,10 @@ void advective_divergence_pair(const Grid& g, const Box& b, const Stencil& st,
   *div2 = d2 / g.dx;
 }
 
+
 // The same for a quantity stored in a per-cell array (q[c * stride]).
 double advective_divergence(const Grid& g, const Box& b, const Stencil& st,
-                            const AdvectionField& a, int s, const double* q, int stride,
+                            const AdvectionField& a, int grain, const double* q, int stride,
                             PetscInt i, PetscInt j, PetscInt k);
 
 }  // namespace pfs

@@ -1,8 +1,8 @@
-// Coordination number from the label field (MODEL.md §7): a cell's label is the grain of its
-// largest phase (vapour: background; the grain of a slot is the slot's grain with the nearest
-// barycentre), two grains touch when their labels share a cell face, and the mean number of
-// touching grains is taken over the grains whose barycentre lies inside the solid's bounding
-// box shrunk by `margin` per side (boundary grains have fewer neighbours).
+// Coordination number from the label field (MODEL.md §7): a cell's label is the stored id of
+// its largest phase (vapour: background), two grains touch when their labels share a cell
+// face, and the mean number of touching grains is taken over the grains whose barycentre lies
+// inside the solid's bounding box shrunk by `margin` per side (boundary grains have fewer
+// neighbours).
 #pragma once
 #include <cmath>
 #include <utility>

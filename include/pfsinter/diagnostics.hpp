@@ -1,4 +1,4 @@
-// Scalar diagnostics of a state (MODEL.md §7): solid amount, free energy, per-slot mass and
+// Scalar diagnostics of a state (MODEL.md §7): solid amount, free energy, per-grain mass and
 // barycentre, neck size and centre distance of two particles.
 #pragma once
 #include <array>
@@ -14,7 +14,7 @@ struct Diagnostics {
   double solid_amount = 0;   // ∫c dV
   double free_energy = 0;    // ∫[ε a + w/ε + χμ²/2] dV
   double neck = 0;           // two particles: neck radius (2D: half width) at the mid plane
-  double centre_distance = 0;  // two particles: distance of the slot barycentres
+  double centre_distance = 0;  // two particles: distance of the grains' barycentres
   double mu_solid_mean = 0;  // h_S-weighted mean of μ (Gibbs–Thomson checks)
   double solid_volume = 0;   // ∫h_S dV
   double density = 0;        // solid_volume over the volume of the solid's bounding box,
@@ -26,8 +26,8 @@ struct Diagnostics {
   // the part of ∫Σφ_grains held by the grains after a cell's two largest.
   int phases_max = 0;
   double minor_fraction = 0;
-  std::vector<double> slot_mass;                 // ∫φ_s dV
-  std::vector<std::array<double, 3>> slot_bary;  // ∫φ_s x dV / ∫φ_s dV
+  std::vector<double> grain_mass;                 // ∫φ_g dV per grain id
+  std::vector<std::array<double, 3>> grain_bary;  // ∫φ_g x dV / ∫φ_g dV
 };
 
 // Per axis d, prof[d][i] = the largest h_S over the other axes at cell index i: the box is

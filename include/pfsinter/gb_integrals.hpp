@@ -24,12 +24,12 @@ double gb_l0_truncated(double eps, double g_T);
 // A dof-1 DMDA laid out like the grid, for the per-cell jump density s(x) = ΩΔn.
 PetscErrorCode gb_jump_dm(const Grid& g, DM* dm1);
 
-// All touching pairs (a < b by id) with V, A, area, Δu = (l0/V) Σ 4φ_aφ_b s n̂ ΔV,
+// All touching pairs (a < b by the stored grain ids) with V, A, area, Δu = (l0/V) Σ 4φ_aφ_b s n̂ ΔV,
 // n̂ = −∇(φ_a − φ_b)/|∇(φ_a − φ_b)| (from a into b), and the weighted mean of the density,
 // mean = Σ 4φ_aφ_b s ΔV / V. `jump` is the density s, a global Vec of gb_jump_dm
 // (nullptr: s = 0). Partial sums are reduced over ranks; the result is sorted by (a, b)
 // and the same on every rank. Collective.
-PetscErrorCode gb_contacts(const Grid& g, Vec state, Vec jump, const GrainTable& t,
-                           const GbParams& p, std::vector<Contact>* all);
+PetscErrorCode gb_contacts(const Grid& g, Vec state, Vec jump, const GbParams& p,
+                           std::vector<Contact>* all);
 
 }  // namespace pfs

@@ -3,12 +3,9 @@
 // integrals, ADV-μ's force sums; and, for MDi's constraint form, the GB response to trial
 // velocities in a second pass over the GB cells only.
 //
-// A cell's phase in slot s belongs to the grain `owner(c, s, x)` says (the slot's grain with the
-// nearest barycentre, found by a SlotIndex or the advection's cached map). The sums are those
-// of GrainMotion's former surface_mu and advmu_velocities and of gb_contacts, cell for cell.
+// A phase belongs to the grain its stored id names; a cell's phases are its entries with a
+// positive value. The GB sums are those of gb_contacts, cell for cell.
 #pragma once
-#include <functional>
-#include <vector>
 #include <vector>
 
 #include "pfsinter/advection.hpp"
@@ -18,11 +15,9 @@
 
 namespace pfs {
 
-using OwnerFn = std::function<PetscInt(PetscInt cell, int slot, const Vec3& x)>;
-
 struct GrainSweepSpec {
-  bool surface = false;  // Σ w μ and Σ w per grain and globally, w = 4φ_Vφ_s (surface_weight)
-  bool surface_truncated = false;  // w = 0 where φ_Vφ_s < g_T (-mu_hat_region gT)
+  bool surface = false;  // Σ w μ and Σ w per grain and globally, w = 4φ_Vφ_g (surface_weight)
+  bool surface_truncated = false;  // w = 0 where φ_Vφ_g < g_T (-mu_hat_region gT)
   bool gb = false;       // GB pairs: V, Σ w μ, Σ w μ n̂, Σ w n̂ (w = 4φ_aφ_b ≥ 4 g_T)
   bool advmu = false;    // ADV-μ: Σ μ (∇φ_g − ∇φ_β) dV and Σ (∇φ_g − ∇φ_β) dV per grain
   GbParams gbp;          // g_T, ε, the vapour bound of a GB cell
@@ -35,10 +30,10 @@ struct GrainSweepSums {
                                  // mean = Σ w μ / V (μ as the density: scale for another)
 };
 
-// One pass. All sums are global (reduced over ranks; the same on every rank). Collective.
+// One pass over the ghosted state Uloc; per-grain sums for the grid's g.n_grains grains. All
+// sums are global (reduced over ranks; the same on every rank). Collective.
 PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepWork* w,
-                           const OwnerFn& owner, size_t n_grains, const GrainSweepSpec& spec,
-                           GrainSweepSums* out);
+                           const GrainSweepSpec& spec, GrainSweepSums* out);
 
 // For each contact of `contacts` (sorted, as grain_sweep made them): the GB-weighted mean of
 // χ ∂μ/∂t from the advection alone with the velocities of `adv` at the GB cells (the unit

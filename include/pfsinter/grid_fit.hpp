@@ -10,15 +10,21 @@ namespace pfs {
 // What a run holds per cell beyond the state: by time-stepping scheme, grain motion, output.
 struct RunShape {
   double cells = 0;          // global cells
-  int dof = 1;               // fields per cell (K slots + c)
+  int dof = 1;               // doubles per cell of the state: state_dof(N_max)
   std::string ts_type = "euler";
   std::string motion = "do";  // do | advmu | mdi | imposed
   bool output = false;
 };
 
+// The state's doubles per cell for N_max pairs (grid.hpp: N_max values, ⌈N_max/3⌉ packed id
+// words, c), before a Grid exists.
+int state_dof(int nmax);
+
 // Estimated peak memory of the whole run [bytes]: cells · (a + b·dof) with a, b from measured
 // peak RSS (docs/performance.md), plus a fixed part per rank.
 double estimate_run_bytes(const RunShape& r, int ranks);
+// The part per cell of it, a + b·dof [bytes].
+double estimate_bytes_per_cell(const RunShape& r);
 
 // MemAvailable of /proc/meminfo [bytes]; < 0 when it cannot be read.
 double mem_available_bytes();

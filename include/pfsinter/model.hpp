@@ -1,6 +1,6 @@
 // Pure pointwise terms of the grand-potential multi-phase-field model (MODEL.md §2).
-// No PETSc, no grids. Phase vectors hold n = K+1 values: index 0 is the vapour V,
-// 1..K the grain slots. Each function is unit-tested against hand-derived values and
+// No PETSc, no grids. Phase vectors hold n values: index 0 is the vapour V, the others grains
+// (lists: 1 + grain id). Each function is unit-tested against hand-derived values and
 // finite differences of its own energy (tests/test_model.cpp).
 #pragma once
 #include <cmath>

@@ -35,7 +35,7 @@ struct RunParams {
   double radius = 10;         // particle radius [voxels]
   int n_particles = 4;        // chain length
   int grid_n = 2;             // grid scene: grid_n^dim grains
-  int slots = 0;              // order-parameter slots (0: from the colouring)
+  int phases_max = 0;         // N_max, (value, id) pairs per cell (0: from the scene)
   double distance = 0;        // centre distance [voxels], 0 = 2R − π²ε/12
   double padding = 0;         // vapour around the grains [voxels], 0 = automatic
   int nx = 0, ny = 0, nz = 0; // grid size, 0 = from the scene
@@ -54,10 +54,10 @@ struct RunParams {
   double ts_max_dt = 1e300;   // user cap on the step
   double imex_diffusion_factor = 0;  // IMEX: cap at this multiple of the diffusion limit (0: none)
   int max_rejections = 10;    // consecutive rejected attempts of a step before the run stops
-  double reject_violation = 0.1;  // a step whose slots leave the simplex by more is rejected
+  double reject_violation = 0.1;  // a step whose phases leave the simplex by more is rejected
   int test_nan_step = -1;     // test only: a NaN in one cell of the RHS at this step (-1: never)
   bool test_nan_repeat = false;   // test only: at every attempt of that step and after
-  double test_noise = 0;      // test only: amplitude of a xi-like noise on the slot rates
+  double test_noise = 0;      // test only: amplitude of a xi-like noise on the phases' rates
   double t_end = 0.02;        // default -ts_max_time
   double block_length = 0;    // block_chain: grain length [voxels], 0 = 2R
   double pore_radius = 0;     // block_chain: pore radius [voxels], 0 = R/4

@@ -3,6 +3,7 @@
 #include <petscvec.h>
 
 #include <functional>
+#include <vector>
 
 #include "pfsinter/advection.hpp"
 #include "pfsinter/grid.hpp"
@@ -13,25 +14,27 @@
 namespace pfs {
 
 struct RhsWork {
-  CellCache cache;  // the full per-cell cache of the passes that still use one (IMEX, energies)
-  SweepWork sweep;  // the ring of the sweeps (sweep.hpp)
+  SweepWork sweep;              // the ring of the sweeps (sweep.hpp)
+  std::vector<double> mu, mob;  // per ghosted cell: the implicit diffusion's coefficients (IMEX)
 };
 
 // Forces −δΩ/δφ_a (before the Lagrange multiplier) at one cell: the exact gradient of the
 // discrete grand potential Ω = ΔV[Σ_faces ε a_f + Σ_cells (w/ε + Σ h_b ψ_b(μ))] at fixed μ.
-// The cache's values gathered for model::listed_forces, the function the sweeps call.
+// The cache's values gathered for model::listed_forces, the function the sweeps call (the unit
+// tests' check of the forces on a small scene's full cache).
 void cell_forces(const CellCache& cc, PetscInt cell, const FaceNeighbours& f, const int* active,
                  int nactive, double dx, const ModelParams& m, double* force);
 
 // The μ diffusion of the solid at one cell, Σ_faces M_f (μ_n − μ_c)/Δx² with M_f the mean of
 // the two cells' mobilities: a sum of face fluxes, so its sum over the cells is zero.
 // Shared by the explicit RHS and the implicit part of the IMEX split (imex.hpp).
-inline double solid_diffusion(const CellCache& cc, PetscInt c, const FaceNeighbours& f,
+// mu, mob: per ghosted cell.
+inline double solid_diffusion(const double* mu, const double* mob, PetscInt c, const FaceNeighbours& f,
                               double inv_dx2) {
   double dc = 0;
   for (int q = 0; q < f.count; ++q) {
     const PetscInt nb = f.idx[q];
-    dc += 0.5 * (cc.mob[c] + cc.mob[nb]) * (cc.mu[nb] - cc.mu[c]);
+    dc += 0.5 * (mob[c] + mob[nb]) * (mu[nb] - mu[c]);
   }
   return dc * inv_dx2;
 }
@@ -42,7 +45,7 @@ inline double solid_diffusion(const CellCache& cc, PetscInt c, const FaceNeighbo
 PetscErrorCode rhs_evaluate(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, RhsWork* w,
                             const AdvectionField* adv = nullptr, bool diffusion = true);
 
-// This rank's share of the two energies below, from a filled cache.
+// This rank's share of the two energies below, from a small scene's filled cache (tests).
 void local_energies(const Grid& g, const Box& b, const ModelParams& m, const CellCache& cc,
                     double* grand_potential, double* free_energy);
 

@@ -45,16 +45,18 @@ class Stencil {
   PetscInt stride_[3];
 };
 
-// Per ghosted cell: the full phase vector (vapour first), μ, the mobility M and a bit mask of
-// the non-zero phases, so that the per-cell work follows the phases present, not K.
+// Per ghosted cell: the full phase vector over every grain of the scene (vapour first, grain g
+// at 1 + g), μ, the mobility M and a bit mask of the non-zero phases. n_grains + 1 wide: for
+// small scenes only (the unit tests' plain references); the solver's passes read the stored
+// (value, id) lists (phases.hpp) and the sweep's ring.
 struct CellCache {
-  int n = 0;                  // phases per cell, K+1
+  int n = 0;                  // phases per cell, n_grains + 1
   int words = 1;              // 64-bit words per mask
   std::vector<double> phase;  // [cell*n + a]
   std::vector<double> mu, mob;
   std::vector<std::uint64_t> mask;  // [cell*words + w]: bit a of word a/64 set iff φ_a > 0
-  bool want_h = false;        // also fill h_s per slot (the advected solid, MODEL.md §3)
-  std::vector<double> hslot;  // [cell*(n-1) + s]
+  bool want_h = false;        // also fill h_g per grain (the advected solid, MODEL.md §3)
+  std::vector<double> hslot;  // [cell*(n-1) + g]
   const double* phases(PetscInt cell) const { return &phase[static_cast<size_t>(cell) * n]; }
   const std::uint64_t* bits(PetscInt cell) const { return &mask[static_cast<size_t>(cell) * words]; }
 };
@@ -74,11 +76,11 @@ int active_phases(const CellCache& cc, PetscInt cell, const FaceNeighbours& f, i
 // Phases non-zero at the cell itself.
 int nonzero_phases(const CellCache& cc, PetscInt cell, int* list);
 
-// φ_V = 1 − Σ slots, with the round-off of the sum snapped to 0 so that grain interiors
-// do not carry a spurious active vapour.
-inline double vapour_fraction(const PetscScalar* slots, int K) {
+// φ_V = 1 − Σ of a cell's nmax stored values (empty entries are 0), with the round-off of the
+// sum snapped to 0 so that grain interiors do not carry a spurious active vapour.
+inline double vapour_fraction(const PetscScalar* values, int nmax) {
   double s = 0;
-  for (int a = 0; a < K; ++a) s += slots[a];
+  for (int a = 0; a < nmax; ++a) s += values[a];
   const double v = 1.0 - s;
   return (v < 1e-14 && v > -1e-14) ? 0.0 : v;
 }

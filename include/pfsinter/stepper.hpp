@@ -54,13 +54,16 @@ struct Stepper {
   // Scheme and step control (issue 5).
   bool imex = false;              // -ts_type arkimex: diffusion implicit
   bool adaptive = false;          // a TSAdapt other than none proposes the step
-  Mat J = nullptr;                // IMEX Jacobian (c–c coupling and the slots' diagonal)
+  Mat J = nullptr;                // IMEX Jacobian (c–c coupling and the phases' diagonal)
   // -ts_type euler runs the fused step (ts_fused.hpp): one sweep, the start of the step kept
   // in Uloc for a rollback, and the next stable step from the sweep's reductions.
   bool fused = false;
   StepReductions red;             // of the state at the start of the step (the last accepted)
   bool have_red = false;          // false: compute them (first step, restart)
   StepReductions trial;           // of the step just swept
+  // Cells listing more than N_max grains (issue 14): the fused step drops the smallest (their
+  // Σ φ dV in `dropped`), the general path's relist leaves candidates out (`relist_short`).
+  double dropped = 0, overflow_cells = 0, relist_short = 0;
   Vec Ugood = nullptr;            // other types: state at the start of the step (rollback)
   double t_prev = 0;              // its time
   PetscInt step_prev = 0;         // its step number

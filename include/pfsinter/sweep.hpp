@@ -1,11 +1,11 @@
 // One pass over the owned cells of a ghosted state, the engine of the right-hand side and of
 // the fused explicit step (docs/performance.md).
 //
-// Per cell the work follows the phases present: the active list (phases non-zero at the cell
-// or a face neighbour), the forces in O(na) per face (model.hpp, listed_forces), λ, τ, the
+// Per cell the work follows the phases present: the active list (the grains stored at the cell
+// or a face neighbour, phases.hpp, and the vapour where any holds it), the forces in O(na) per face (model.hpp, listed_forces), λ, τ, the
 // solid flux and the advection. A cell whose stencil holds the vapour only does nothing (all
 // its rates are exactly zero); one grain without vapour only diffuses μ. What neighbours need
-// of each other (mask of the non-zero phases, φ_V, μ, M, the sums of h) lives in a ring of
+// of each other (φ_V, μ, M, the sums of h) lives in a ring of
 // 2w + 1 planes of derived values (w = the stencil width), filled once per plane, instead of a
 // field-sized cache.
 //
@@ -31,6 +31,8 @@ struct StepReductions {
   double min_tau_over_gamma = 1e300;  // min τ/γ_max over cells holding ≥ 2 phases: the phase limit
   double max_violation = 0;        // largest departure from the simplex before the projection
   double nonfinite = 0;            // cells with a non-finite new value
+  double dropped = 0;              // Σ φ dV dropped from cells listing more than N_max grains
+  double overflow_cells = 0;       // cells that dropped a grain
 };
 
 // The ring of derived per-cell values, sized once per grid and reused (no allocation per step).
@@ -42,13 +44,11 @@ class SweepWork {
   };
   // Sizes the ring for tiles of `rows` ghosted rows (3D: rows of y; 2D: the whole plane).
   void resize(const Grid& g, const Box& b, PetscInt rows);
-  int words = 1;  // 64-bit mask words per cell
   int planes = 3;
   PetscInt plane_stride = 1;  // cells of one ghosted plane of the state (ghosted index step)
   PetscInt plane_size = 1;    // cells of one ring plane: the tile's rows of a plane
   int outer = 1;  // the plane direction: y in 2D, z in 3D
   std::vector<Derived> ring;
-  std::vector<std::uint64_t> mask;
   // The ring slot of ghosted cell c within the stencil width of the plane being visited and of
   // the tile's rows (for_each_owned_cell sets them): a step or two of planes, no division.
   PetscInt ring_index(PetscInt c) const {
@@ -63,20 +63,21 @@ class SweepWork {
   PetscInt cur_first = 0;             // ghosted index of its first cell in the tile
   PetscInt tile_first = 0;            // offset in a plane of the tile's first ghosted row
   const Derived& at(PetscInt c) const { return ring[ring_index(c)]; }
-  const std::uint64_t* bits(PetscInt c) const { return &mask[static_cast<size_t>(ring_index(c)) * words]; }
 };
 
-// A cell's phase values, mask and μ from the ring and the ghosted state (what the passes
-// that need them read instead of a cache).
+// A cell's stored phases (phases.hpp), φ_V and μ from the ring and the ghosted state (what the
+// passes that need them read instead of a cache).
 struct RingView {
   const SweepWork& w;
+  const Grid& g;
   const PetscScalar* u;
-  int dof;
-  double value(PetscInt c, int a) const { return a == 0 ? w.at(c).phi_v : u[c * dof + (a - 1)]; }
-  const std::uint64_t* bits(PetscInt c) const { return w.bits(c); }
-  int words() const { return w.words; }
+  const PetscScalar* cell(PetscInt c) const { return u + c * g.dof(); }
+  double phi_v(PetscInt c) const { return w.at(c).phi_v; }
   double mu(PetscInt c) const { return w.at(c).mu; }
 };
+
+// Derived values of one cell from its stored values and c (what the ring holds per cell).
+void derive_cell(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d);
 
 // Derived values of every ghosted cell of plane p of the ghosted state u into the ring.
 void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const PetscScalar* u,
@@ -130,15 +131,16 @@ struct SweepExtras {
   PetscInt nan_ijk[3] = {0, 0, 0};
 };
 
-// dU/dt of the ghosted state Uloc into the global vector F (all slots and c of every owned
-// cell); `adv` the grains' velocities (nullptr or inactive: none); without `diffusion` the μ
+// dU/dt of the ghosted state Uloc into the global vector F (every stored value and c of every
+// owned cell; the id words' rate is 0; a listed phase the cell does not store gets no rate:
+// stepper's pre-step stores the neighbours' grains first); `adv` the grains' velocities (nullptr or inactive: none); without `diffusion` the μ
 // diffusion of c is left out (the implicit part of IMEX).
 PetscErrorCode rhs_sweep(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, SweepWork* w,
                          const AdvectionField* adv, bool diffusion, const SweepExtras& x = {});
 
 // One explicit Euler step: U ← P(Uloc + Δt F(Uloc)) on the owned cells, P the simplex
-// projection; only the phases of a cell's active list and c are written (the others are zero
-// and stay so). Uloc must hold U with its ghosts and is not changed, so U can be restored
+// projection; the cell's new list is its active list's grains with a positive value (at most
+// N_max: the smallest beyond are dropped, their amount counted in StepReductions). Uloc must hold U with its ghosts and is not changed, so U can be restored
 // from it (fused_restore). The reductions are global. Collective.
 PetscErrorCode fused_euler_step(const Grid& g, const ModelParams& m, Vec Uloc, Vec U, double dt,
                                 SweepWork* w, const AdvectionField* adv, const SweepExtras& x,

@@ -25,9 +25,9 @@
 
 namespace pfs {
 
-// Weight of a cell in the surface mean μ̂ for grain slot s: 4φ_Vφ_s over every cell (default;
-// smooth in time), or only on the surface region φ_Vφ_s ≥ g_T (`truncated`, -mu_hat_region gT).
-double surface_weight(double phi_v, double phi_s, bool truncated, double g_T);
+// Weight of a cell in the surface mean μ̂ for grain g: 4φ_Vφ_g over every cell (default;
+// smooth in time), or only on the surface region φ_Vφ_g ≥ g_T (`truncated`, -mu_hat_region gT).
+double surface_weight(double phi_v, double phi_g, bool truncated, double g_T);
 
 // Ω N_A / V_m with Ω in units of l0³ = 1e-24 m³ and V_m = 7.1e-6 m³/mol (paper, Table 1).
 double vacancy_volume_factor(double omega);
@@ -42,14 +42,13 @@ struct MotionReport {
   PetscInt lsqr_iterations = 0;
   double lsqr_seconds = 0;    // wall time of the contact solve by KSPLSQR (all dimensions)
   double linear_seconds = 0;  // ... and by the linear fit
-  PetscInt remapped = 0;      // grains moved to another slot
   // MDi, constraint form: the range of the boundaries' measured response G' = R_b l0 (the
   // fraction of a jump's deficit-equivalent the advection fills) and how many boundaries had
   // none (the contact solve could not realise their trial jump; they take the mean).
   double gb_response_min = 0, gb_response_max = 0;
   PetscInt unmeasured = 0;
   std::string failure;        // non-empty: the run cannot go on (contact solve failed,
-                              // slot-mates touch, MDi's absorption oscillates)
+                              // MDi's absorption oscillates)
 };
 
 class GrainMotion {
@@ -61,7 +60,7 @@ class GrainMotion {
   bool moves() const { return p_.model != MotionModel::DO; }
   const MotionParams& params() const { return p_; }
 
-  // Grain table from the scene (ids, slots, first barycentres), then masses from the fields.
+  // Grain table from the scene (ids, first barycentres), then masses from the fields.
   PetscErrorCode init(const Grid& g, const Scene& s, Vec U);
   // Velocities for a step of length dt from the state U (Uloc: a ghosted work vector).
   PetscErrorCode update(const Grid& g, const ModelParams& m, Vec U, Vec Uloc, double dt,
@@ -72,7 +71,8 @@ class GrainMotion {
   void advance(double dt);
   PetscErrorCode refresh_table(const Grid& g, Vec U);  // masses and barycentres only
 
-  // What a restart needs: per grain slot, mass, barycentre, velocity, accumulated displacement.
+  // What a restart needs: per grain mass, component, barycentre, velocity, accumulated
+  // displacement.
   std::string save_state() const;
   PetscErrorCode load_state(std::istream& in, const std::string& file, const Grid& g);
 
@@ -104,7 +104,6 @@ class GrainMotion {
   std::vector<PetscInt> ncontacts_;
   SweepWork sweep_;        // the ring of the grain sweeps (no field-sized buffer)
   GrainSweepSums sums_;    // of the last update
-  bool warned_no_slot_ = false;
   // Normal jumps per boundary of the last accepted update and of the pending one (the
   // oscillation check compares them).
   struct Jump {

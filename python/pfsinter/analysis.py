@@ -2,6 +2,8 @@
 import numpy as np
 from scipy import ndimage
 
+from .reader import grain_phi
+
 
 def solid_fraction(fields):
     return 1.0 - fields["phi_vapour"]
@@ -18,9 +20,9 @@ def surface_mu(fields):
     return float((w * fields["mu"]).sum() / w.sum())
 
 
-def slot_barycentre(fields, slot, dx):
-    """Barycentre (x, y) of a 2D slot field, length units."""
-    p = fields[f"phi_{slot}"]
+def grain_barycentre(fields, grain, dx):
+    """Barycentre (x, y) of one grain's φ (2D), length units."""
+    p = grain_phi(fields, grain)
     ny, nx = p.shape
     x = (np.arange(nx) + 0.5) * dx
     y = (np.arange(ny) + 0.5) * dx
@@ -66,8 +68,8 @@ def dihedral_angle(fields, dx, margin):
     Returns the mean over the two particles and the two values.
     """
     solid = solid_fraction(fields)
-    b0 = slot_barycentre(fields, 0, dx)
-    b1 = slot_barycentre(fields, 1, dx)
+    b0 = grain_barycentre(fields, 0, dx)
+    b1 = grain_barycentre(fields, 1, dx)
     x_gb = 0.5 * (b0[0] + b1[0])
     angles = []
     for b, side in ((b0, -1.0), (b1, 1.0)):

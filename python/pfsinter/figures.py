@@ -43,8 +43,8 @@ class RunData:
         return [self.fields(i) for i in self.frame_ids]
 
     def n_grains(self):
-        labels, _ = ms.label_map(self.fields(0)[0])
-        return int(labels.max())
+        labels = ms.label_map(self.fields(0)[0])
+        return int(np.unique(labels[labels > 0]).size)
 
 
 def _plane(a):
@@ -62,7 +62,7 @@ def fig_grains(d):
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.5))
     for ax, i in zip(axes, (0, -1)):
         f, t = d.fields(i)
-        labels, _ = ms.label_map(f)
+        labels = ms.label_map(f)
         # Show every solid cell (1 − φ_V ≥ 0.5) in the colour of its nearest grain label.
         _, idx = ndimage.distance_transform_edt(labels == 0, return_indices=True)
         labels = np.where(f["phi_vapour"] <= 0.5, labels[tuple(idx)], 0)

@@ -1,13 +1,14 @@
 """Measures of a microstructure (MODEL.md §7): grains, strain, neck, density, coordination.
 
-Fields are dicts as `Run.fields()` returns them: `phi_<slot>`, `phi_vapour`, `mu`, `c`,
-arrays in (y, x) or (z, y, x) order; lengths are in the run's units (cell size `dx`,
+Fields are dicts as `Run.fields()` returns them (reader.py): the stored pairs `phi` and `grain`
+([..., N_max]: values and grain ids per cell), `label`, `phi_vapour`, `mu`, `c`, arrays in
+(y, x) or (z, y, x) order; lengths are in the run's units (cell size `dx`,
 `grid_spacing(run_dir)` reads it from fields.xmf).
 
-Grains vs slots: one slot holds several grains that never touch (graph colouring), so a
-grain is a connected region of one slot in the label map (label = argmax of φ over vapour
-and slots, vapour = background). When the output holds a grain-id field (dataset
-`grain_id`), that field is the label map instead.
+Grains are the stored ids. The label map (label_map) is the grain of each cell's largest phase,
+vapour included (vapour = background, 0; grain id g has label g + 1): the program's label field
+for contacts and coordination (src/coordination.cpp). Each grain's own diffuse field φ_g is
+read from the pairs.
 """
 import xml.etree.ElementTree as ET
 
@@ -24,14 +25,16 @@ def grid_spacing(run_dir):
     return float(geo.findall("DataItem")[1].text.split()[0])
 
 
-def slot_names(fields):
-    return sorted((k for k in fields if k.startswith("phi_") and k != "phi_vapour"),
-                  key=lambda k: int(k[4:]))
+def phase_stack(fields):
+    """φ of the vapour, then of each stored entry (the N_max of every cell; empty entries 0):
+    array [1 + N_max, (z,) y, x]."""
+    return np.concatenate([fields["phi_vapour"][None], np.moveaxis(fields["phi"], -1, 0)])
 
 
 def interpolation_weights(fields):
-    """h_α of every phase, vapour first: 3φ² − 2φ³ + 2φ Σ_{β<δ; β,δ≠α} φ_βφ_δ (MODEL.md §2)."""
-    phis = np.array([fields["phi_vapour"]] + [fields[k] for k in slot_names(fields)])
+    """h_α of every phase present, vapour first, then per stored entry (an empty entry's is 0):
+    3φ² − 2φ³ + 2φ Σ_{β<δ; β,δ≠α} φ_βφ_δ (MODEL.md §2)."""
+    phis = phase_stack(fields)
     s = phis.sum(axis=0)
     q = (phis * phis).sum(axis=0)
     pairs_without = 0.5 * ((s - phis) ** 2 - (q - phis * phis))
@@ -44,23 +47,14 @@ def solid_weight(fields):
 
 
 def label_map(fields):
-    """Integer grain labels (0 = vapour) and the slot of each label (index = label).
-
-    A grain is a face-connected region of one slot where that slot has the largest φ.
-    """
-    if "grain_id" in fields:
-        ids = np.rint(fields["grain_id"]).astype(int)
-        return ids, None
-    names = slot_names(fields)
-    stack = np.array([fields["phi_vapour"]] + [fields[k] for k in names])
-    arg = np.argmax(stack, axis=0)
-    labels = np.zeros(arg.shape, dtype=int)
-    slot_of = [-1]
-    for s in range(len(names)):
-        comp, n = ndimage.label(arg == s + 1)
-        labels[comp > 0] = comp[comp > 0] + len(slot_of) - 1
-        slot_of += [s] * n
-    return labels, np.array(slot_of)
+    """Integer grain labels: 0 where the vapour's φ is the largest (ties go to the vapour),
+    else 1 + the id of the grain with the largest φ (the lowest id on a tie)."""
+    phi, ids = fields["phi"], fields["grain"]
+    vals = np.where(ids >= 0, phi, -np.inf)
+    arg = np.argmax(vals, axis=-1)
+    best = np.take_along_axis(vals, arg[..., None], -1)[..., 0]
+    grain = np.take_along_axis(ids, arg[..., None], -1)[..., 0]
+    return np.where(best > fields["phi_vapour"], grain.astype(int) + 1, 0)
 
 
 def cell_centres(shape, dx):
@@ -70,44 +64,32 @@ def cell_centres(shape, dx):
     return grids[::-1]  # arrays are (z,) y, x: coordinate x is the last axis
 
 
-def grain_fields(fields, labels=None, slot_of=None):
-    """{label: (box, φ_g)}: each grain's own diffuse field, φ of its slot on the connected
-    support (φ > 0) that holds the grain, cut to that support's bounding box (a tuple of
-    slices into the arrays). Slot-mates are kept two interface widths apart, so each support
-    holds one grain; where two touch, each cell goes to the nearest of them.
-    With a grain-id field: the solid fraction 1 − φ_V, each cell to the nearest grain label."""
+def grain_fields(fields, labels=None):
+    """{label: (box, φ_g)}: each grain's own diffuse field, read from the stored pairs, cut to
+    the bounding box of its cells with φ_g > 0 (a tuple of slices into the arrays); only the
+    grains of the label map (grains that are the largest phase somewhere)."""
     if labels is None:
-        labels, slot_of = label_map(fields)
+        labels = label_map(fields)
+    phi, ids = fields["phi"], fields["grain"]
+    used = (ids >= 0) & (phi > 0)
+    where = np.nonzero(used)
+    gid, val = ids[used], phi[used]
+    order = np.argsort(gid, kind="stable")
+    gid, val = gid[order], val[order]
+    coords = [w[order] for w in where[:-1]]
+    starts = np.flatnonzero(np.r_[True, gid[1:] != gid[:-1]]) if gid.size else np.array([], int)
+    ends = np.r_[starts[1:], gid.size]
+    wanted = set(np.unique(labels[labels > 0]).tolist())
     out = {}
-    if slot_of is None:
-        solid = 1.0 - fields["phi_vapour"]
-        _, idx = ndimage.distance_transform_edt(labels == 0, return_indices=True)
-        nearest = labels[tuple(idx)]
-        for g, box in enumerate(ndimage.find_objects(nearest), start=1):
-            if box is not None:
-                out[g] = (box, np.where(nearest[box] == g, solid[box], 0.0))
-        return out
-    label_boxes = ndimage.find_objects(labels)
-    for s, name in enumerate(slot_names(fields)):
-        phi = fields[name]
-        support, _ = ndimage.label(phi > 0)
-        boxes = ndimage.find_objects(support)
-        held = {}  # support component → the grains in it
-        for g in np.nonzero(slot_of == s)[0]:
-            lb = label_boxes[g - 1]
-            c = int(support[lb][labels[lb] == g][0])  # a grain's cells all lie in one support
-            held.setdefault(c, []).append(int(g))
-        for c, gs in held.items():
-            box = boxes[c - 1]
-            part = np.where(support[box] == c, phi[box], 0.0)
-            if len(gs) == 1:
-                out[gs[0]] = (box, part)
-                continue
-            lb = labels[box]
-            _, idx = ndimage.distance_transform_edt(~np.isin(lb, gs), return_indices=True)
-            nearest = lb[tuple(idx)]
-            for g in gs:
-                out[g] = (box, np.where(nearest == g, part, 0.0))
+    for s, e in zip(starts, ends):
+        g = int(gid[s]) + 1
+        if g not in wanted:
+            continue
+        cs = [c[s:e] for c in coords]
+        box = tuple(slice(int(c.min()), int(c.max()) + 1) for c in cs)
+        part = np.zeros(tuple(sl.stop - sl.start for sl in box))
+        part[tuple(c - sl.start for c, sl in zip(cs, box))] = val[s:e]
+        out[g] = (box, part)
     return out
 
 
@@ -123,19 +105,8 @@ def _barycentre(box, w, dx):
 
 def grain_barycentres(fields, dx):
     """{label: (x, y[, z])}: barycentre of each grain weighted with its own φ (grain_fields),
-    so diffuse interfaces are included. With a grain-id field, the weight is h_S inside each
-    grain's label region."""
-    labels, slot_of = label_map(fields)
-    if slot_of is None:
-        coords = cell_centres(labels.shape, dx)
-        w = solid_weight(fields)
-        out = {}
-        for g in np.unique(labels[labels > 0]):
-            m = labels == g
-            out[int(g)] = np.array([(c[m] * w[m]).sum() / w[m].sum() for c in coords])
-        return out
-    return {g: _barycentre(box, phi, dx)
-            for g, (box, phi) in grain_fields(fields, labels, slot_of).items()}
+    so diffuse interfaces are included."""
+    return {g: _barycentre(box, phi, dx) for g, (box, phi) in grain_fields(fields).items()}
 
 
 def end_grains(bary):
@@ -225,7 +196,7 @@ def coordination(fields, dx, margin=0.0):
     """Mean coordination number: contacts per grain, over the grains whose barycentre lies
     inside the solid's bounding box shrunk by `margin` (length units) on every side (MODEL.md
     §7 uses 32 Δx·(R/8)). Returns (mean, {label: contacts}); mean is nan with no grain."""
-    labels, _ = label_map(fields)
+    labels = label_map(fields)
     pairs = contact_pairs(labels)
     bary = grain_barycentres(fields, dx)
     lo, hi = solid_bounding_box(fields, dx)
@@ -321,8 +292,8 @@ def necks(fields, dx):
     circle of its area. The plane passes through the point of φ_a = φ_b on the normal line
     through the barycentre of φ_aφ_b. Pairs whose barycentres lie within a cell of each
     other (one grain inside the other) have no neck and are left out."""
-    labels, slot_of = label_map(fields)
-    own = grain_fields(fields, labels, slot_of)
+    labels = label_map(fields)
+    own = grain_fields(fields, labels)
     bary = {g: _barycentre(box, phi, dx) for g, (box, phi) in own.items()}
     out = {}
     for a, b in sorted(contact_pairs(labels)):

@@ -1,6 +1,6 @@
 // Per-boundary integrals on synthetic fields: a flat GB (area, normal, jump), the paper's
-// 2×2 grains stored in two slots (grain assignment, contacts, matrix, displacements), and the
-// same numbers on any number of ranks.
+// 2×2 grains (masses, contacts, matrix, displacements), and the same numbers on any number of
+// ranks.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,6 +8,7 @@
 
 #include "helpers.hpp"
 #include "pfsinter/gb_integrals.hpp"
+#include "pfsinter/phases.hpp"
 
 using namespace pfs;
 using namespace pfs::test;
@@ -24,18 +25,21 @@ double profile(double x) {
   return 0.5 * (1.0 + std::sin(4.0 * x / (M_PI * kEps)));
 }
 
-using SlotFn = std::function<void(const Vec3&, double* slots)>;
+// φ of every grain (ids 0 .. n_grains − 1) at a point.
+using PhaseFn = std::function<void(const Vec3&, double* phi)>;
 
-// Grid with K slots and the default (zero-flux) layout of grid.hpp.
-Grid make_grid(MPI_Comm comm, int dim, std::array<PetscInt, 3> n, int K) {
+// Grid of n_grains grains, all of which a cell may store, and the default (zero-flux) layout of
+// grid.hpp.
+Grid make_grid(MPI_Comm comm, int dim, std::array<PetscInt, 3> n, int n_grains) {
   Grid g;
   PetscInt nn[3] = {n[0], n[1], n[2]};
-  grid_create(comm, dim, nn, K, kDx, 1, &g);
+  grid_create(comm, dim, nn, n_grains, n_grains, kDx, 1, &g);
   return g;
 }
 
-// State with the slots from f at the cell centres (c = 0: not used here).
-Vec fill_state(const Grid& g, const SlotFn& f) {
+// State with the grains' φ from f at the cell centres, each grain with φ > 0 stored (c = 0:
+// not used here).
+Vec fill_state(const Grid& g, const PhaseFn& f) {
   Vec v;
   DMCreateGlobalVector(g.da, &v);
   Box b;
@@ -46,7 +50,12 @@ Vec fill_state(const Grid& g, const SlotFn& f) {
     for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
       for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
         PetscScalar* cell = a + b.oindex(i, j, k) * g.dof();
-        f({g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0}, cell);
+        double phi[kMaxPhases], v[kMaxPhases];
+        int ids[kMaxPhases], n = 0;
+        f({g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0}, phi);
+        for (int q = 0; q < g.n_grains; ++q)
+          if (phi[q] > 0) ids[n] = q, v[n++] = phi[q];
+        write_cell(g, cell, ids, v, n);
         cell[g.conc()] = 0.0;
       }
   VecRestoreArray(v, &a);
@@ -61,15 +70,9 @@ Vec constant_jump(const Grid& g, double s, DM* dm1) {
   return j;
 }
 
-GrainTable two_grains(int dim, int slot_of_0, Vec3 x0, Vec3 x1) {
-  GrainTable t = table_at(dim, {x0, x1}, {});
-  t.grains[0].slot = slot_of_0;
-  t.grains[1].slot = 1 - slot_of_0;
-  return t;
-}
-
-// Flat GB through (3 + offset, Ly/2) with normal ∝ (1, −tilt) between the left grain
-// (slot 0) and the right grain (slot 1); area = the plane's area inside the box.
+// Flat GB through (3 + offset, Ly/2) with normal ∝ (1, −tilt) between the left grain (0) and
+// the right grain (1), or the other way round (`swapped`); area = the plane's area inside the
+// box.
 struct FlatGb {
   int dim = 2;
   double offset = 0.0, tilt = 0.0;
@@ -78,18 +81,17 @@ struct FlatGb {
 void flat_gb_case(MPI_Comm comm, const FlatGb& k, std::vector<Contact>* c, double* area) {
   std::array<PetscInt, 3> n = {60, 40, k.dim == 3 ? 6 : 1};
   const double ly = n[1] * kDx, cosa = 1.0 / std::sqrt(1.0 + k.tilt * k.tilt);
-  const SlotFn f = [&](const Vec3& x, double* s) {
-    s[1] = profile((x[0] - 3.0 - k.offset - k.tilt * (x[1] - 0.5 * ly)) * cosa);
-    s[0] = 1.0 - s[1];
+  // swapped: grain 0 is the right one, grain 1 the left one.
+  const PhaseFn f = [&](const Vec3& x, double* phi) {
+    const double right = profile((x[0] - 3.0 - k.offset - k.tilt * (x[1] - 0.5 * ly)) * cosa);
+    phi[k.swapped ? 0 : 1] = right;
+    phi[k.swapped ? 1 : 0] = 1.0 - right;
   };
   Grid g = make_grid(comm, k.dim, n, 2);
   Vec st = fill_state(g, f);
   DM dm1;
   Vec jump = constant_jump(g, 0.05, &dm1);
-  // swapped: grain 0 is the right one (slot 1), grain 1 the left one (slot 0).
-  const Vec3 left = {1.5, 0.5 * ly, 0.3}, right = {4.5, 0.5 * ly, 0.3};
-  const GrainTable t = k.swapped ? two_grains(k.dim, 1, right, left) : two_grains(k.dim, 0, left, right);
-  EXPECT_EQ(gb_contacts(g, st, jump, t, GbParams{kEps, 0.14}, c), 0);
+  EXPECT_EQ(gb_contacts(g, st, jump, GbParams{kEps, 0.14}, c), 0);
   *area = ly / cosa * (k.dim == 3 ? n[2] * kDx : 1.0);
   VecDestroy(&jump);
   DMDestroy(&dm1);
@@ -149,27 +151,23 @@ TEST(GbIntegrals, TiltedFlatBoundaryAreaWithinTwoPercent) {
 }
 
 namespace {
-// The paper's 2×2 (ids 0..3 = its 1..4; 0 1 along x, 2 3 above) centred at (2, 2), stored
-// in two slots: 0 and 3 share slot 0, 1 and 2 slot 1 (diagonal grains do not touch).
-void square_slots(const Vec3& x, double* s) {
+// The paper's 2×2 (ids 0..3 = its 1..4; 0 1 along x, 2 3 above) centred at (2, 2); diagonal
+// grains share cells around the centre but never reach φφ ≥ g_T (at most 1/16 there).
+void square_phases(const Vec3& x, double* phi) {
   const double px = profile(x[0] - 2.0), py = profile(x[1] - 2.0);
-  s[0] = (1 - px) * (1 - py) + px * py;
-  s[1] = px * (1 - py) + (1 - px) * py;
-}
-GrainTable square_table() {
-  GrainTable t = table_at(2, {{1, 1, 0}, {3, 1, 0}, {1, 3, 0}, {3, 3, 0}}, {});
-  const int slot[4] = {0, 1, 1, 0};
-  for (int i = 0; i < 4; ++i) t.grains[i].slot = slot[i];
-  return t;
+  phi[0] = (1 - px) * (1 - py);
+  phi[1] = px * (1 - py);
+  phi[2] = (1 - px) * py;
+  phi[3] = px * py;
 }
 void square_case(MPI_Comm comm, GrainTable* t, std::vector<Contact>* c) {
-  Grid g = make_grid(comm, 2, {40, 40, 1}, 2);
-  Vec st = fill_state(g, square_slots);
+  Grid g = make_grid(comm, 2, {40, 40, 1}, 4);
+  Vec st = fill_state(g, square_phases);
   DM dm1;
   Vec jump = constant_jump(g, 0.05, &dm1);
-  *t = square_table();
+  *t = table_at(2, {{1, 1, 0}, {3, 1, 0}, {1, 3, 0}, {3, 3, 0}}, {});
   EXPECT_EQ(grain_table_update(g, st, t), 0);
-  EXPECT_EQ(gb_contacts(g, st, jump, *t, GbParams{kEps, 0.14}, c), 0);
+  EXPECT_EQ(gb_contacts(g, st, jump, GbParams{kEps, 0.14}, c), 0);
   VecDestroy(&jump);
   DMDestroy(&dm1);
   VecDestroy(&st);
@@ -186,7 +184,7 @@ TEST(GbIntegrals, Square2x2FromFields) {
     total += g.mass;
     EXPECT_NEAR(g.mass, 4.0, 0.02 * 4.0);
   }
-  EXPECT_NEAR(total, 16.0, 1e-10);  // Σ slots = 1 everywhere on a 4×4 domain
+  EXPECT_NEAR(total, 16.0, 1e-10);  // Σφ = 1 everywhere on a 4×4 domain
   EXPECT_LT(t.grains[0].x[0], 2.0);
   EXPECT_GT(t.grains[3].x[1], 2.0);
   ASSERT_EQ(c.size(), 4u);

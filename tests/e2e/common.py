@@ -50,11 +50,12 @@ def finish():
 
 
 def simplex_error(fields):
-    """Largest |Σφ − 1| and the most negative φ / largest φ − 1 over all phase fields."""
-    phis = [v for k, v in fields.items() if k.startswith("phi_")]
-    total = np.sum(phis, axis=0)
-    lo = min(float(p.min()) for p in phis)
-    hi = max(float(p.max()) for p in phis)
+    """Largest |Σφ − 1| and the most negative φ / largest φ − 1 over all phases: the vapour
+    and the stored (value, grain) entries (an empty entry holds 0)."""
+    pv, phi = fields["phi_vapour"], np.where(fields["grain"] >= 0, fields["phi"], 0.0)
+    total = pv + phi.sum(axis=-1)
+    lo = min(float(pv.min()), float(phi.min()))
+    hi = max(float(pv.max()), float(phi.max()))
     return float(np.abs(total - 1).max()), lo, hi
 
 

@@ -1,6 +1,7 @@
 """Checkpoint/restart: a run killed with SIGKILL and restarted from its last checkpoint ends
 bit-identical to the uninterrupted run (time series, grain table, final fields); a checkpoint
-for another grid, a truncated or missing one give a one-line error naming -restart."""
+for another grid, of another layout (N_max, grain count), of the dense layout (version 2), with
+a state of another shape, a truncated or missing one give a one-line error naming -restart."""
 import glob
 import os
 import shutil
@@ -74,7 +75,7 @@ with h5py.File(last) as fa, h5py.File(os.path.join(b, os.path.basename(last))) a
     same = all(np.array_equal(fa[k][()], fb[k][()]) for k in fa.keys())
 expect(same, f"final fields {os.path.basename(last)} bit-identical")
 
-bad = [(["-restart", b, "-radius", 12], "slots" ),
+bad = [(["-restart", b, "-radius", 12], "grid"),
        (["-restart", f"{scratch}/nowhere"], "nowhere")]
 # Other physics on the same grid: refused, naming the option; what is safe may change.
 bad += [(["-restart", b, "-gamma_s", 2.5], "-gamma_s"), (["-restart", b, "-t_r", 1e-6], "-t_r"),
@@ -87,6 +88,51 @@ shutil.copytree(ck, trunc)
 with open(os.path.join(trunc, "meta.txt"), "r+") as f:
     f.truncate(200)
 bad.append((["-restart", trunc], "truncated"))
+
+
+def altered(name, edit_meta=None, edit_state=None):
+    """A copy of the last checkpoint with meta.txt's lines and/or state.h5 changed."""
+    d = f"{scratch}/{name}"
+    shutil.rmtree(d, ignore_errors=True)
+    shutil.copytree(ck, d)
+    if edit_meta:
+        with open(os.path.join(d, "meta.txt")) as f:
+            lines = f.read().split("\n")
+        with open(os.path.join(d, "meta.txt"), "w") as f:
+            f.write("\n".join(edit_meta(ln) for ln in lines))
+    if edit_state:
+        with h5py.File(os.path.join(d, "state.h5"), "r+") as f:
+            edit_state(f)
+    return d
+
+
+# The dense layout's checkpoints (version 2: K slots per cell) are refused, naming the layout.
+bad.append((["-restart", altered("dense", edit_meta=lambda ln: "pfsinter_checkpoint 2"
+                                 if ln.startswith("pfsinter_checkpoint") else ln)], "dense"))
+# Another N_max: the layout line names it.
+bad.append((["-restart", altered("nmax", edit_meta=lambda ln: "layout " + " ".join(
+    [str(int(ln.split()[1]) + 1)] + ln.split()[2:]) if ln.startswith("layout ") else ln)], "N_max"))
+
+
+def narrow(f):
+    """The state with one dof fewer per cell (another layout's vector)."""
+    data = f["state"][()]
+    del f["state"]
+    f["state"] = data[..., :-1]
+
+
+bad.append((["-restart", altered("state_shape", edit_state=narrow)], "state.h5"))
+
+
+def bad_ids(f):
+    """A cell whose packed id word is not whole."""
+    data = f["state"][()]
+    nmax = int(f.attrs["nmax"])
+    data.reshape(-1, data.shape[-1])[0, nmax] = 0.5
+    f["state"][...] = data
+
+
+bad.append((["-restart", altered("state_ids", edit_state=bad_ids)], "grain ids"))
 for extra, word in bad:
     out = f"{scratch}/bad_{word}"
     q = common.run(exe, opts + extra + ["-output", out], None, check=False)
@@ -103,7 +149,8 @@ r = common.run(exe, [o if o != 0.05 else 0.06 for o in opts] + ["-output", longe
 expect(r.returncode == 0 and abs(Run(longer).series["time"][-1] - 0.06) < 1e-12,
        "restart with a later -ts_max_time and other intervals continues to the new end")
 
-# A checkpoint whose state is not finite: the run never writes it (nor a step from it).
+# A checkpoint whose state is not finite: -restart refuses it (one line naming the file), and
+# nothing of it is written.
 nan_ck = f"{scratch}/nan_state"
 shutil.rmtree(nan_ck, ignore_errors=True)
 shutil.copytree(ck, nan_ck)

@@ -6,6 +6,7 @@ import numpy as np
 
 import common
 from common import Run, expect
+from pfsinter import grain_phi
 
 exe, scratch = common.args()
 dx = 0.1
@@ -18,7 +19,7 @@ for dim, radius in ((2, 20), (3, 10)):
     t, r2 = [], []
     for i in range(len(r.frames)):
         f, ti = r.fields(i)
-        vol = f["phi_1"].sum() * dx ** dim
+        vol = grain_phi(f, 1).sum() * dx ** dim  # the inner grain (id 1)
         req = np.sqrt(vol / np.pi) if dim == 2 else (3 * vol / (4 * np.pi)) ** (1 / 3)
         t.append(ti)
         r2.append(req ** 2)

@@ -13,6 +13,7 @@ import numpy as np
 
 import common
 from common import Run, expect
+from pfsinter import dense_fields
 
 exe, scratch = common.args()
 BASE = ["-scene", "two_particle", "-radius", 8, "-model", "mdi", "-ts_max_time", 0.003,
@@ -53,9 +54,12 @@ tight = ["-snes_rtol", 1e-12, "-snes_atol", 1e-9, "-ksp_rtol", 1e-12, "-ksp_atol
          "-ts_max_time", 0.0005, "-imex_diffusion_factor", 5]
 an, _ = series("analytic", IMEX + tight)
 fd, _ = series("fd_color", IMEX + tight + ["-snes_fd_color"])
-fa, _ = Run(f"{scratch}/analytic").fields()
-ff, _ = Run(f"{scratch}/fd_color").fields()
-dfield = max(float(np.max(np.abs(fa[k] - ff[k])) / max(1e-30, float(np.max(np.abs(fa[k]))))) for k in fa)
+# Per grain (φ of each grain id), φ_V, μ and c: the two runs' entry lists may differ where a φ is 0.
+fa = dense_fields(Run(f"{scratch}/analytic").fields()[0])
+ff = dense_fields(Run(f"{scratch}/fd_color").fields()[0])
+expect(sorted(fa) == sorted(ff), f"the same grains in both final frames ({sorted(fa)} vs {sorted(ff)})")
+dfield = max(float(np.max(np.abs(fa[k] - ff[k])) / max(1e-30, float(np.max(np.abs(fa[k]))))) for k in fa
+             if k in ff)
 expect(dfield < 1e-8, f"-snes_fd_color vs analytic Jacobian: final fields agree to {dfield:.1e} (<= 1e-8)")
 
 # Ranks.

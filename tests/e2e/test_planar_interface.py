@@ -9,6 +9,7 @@ from scipy.optimize import curve_fit
 
 import common
 from common import Run, expect
+from pfsinter import grain_phi
 
 exe, scratch = common.args()
 
@@ -31,8 +32,9 @@ dx = 0.1
 for ec in (4, 8):
     eps = ec * dx
     f, s = relaxed("surface", ec, dx)
-    p = f["phi_0"][0, :]
-    gamma = s["free_energy"][-1] / (f["phi_0"].shape[0] * dx)  # per unit length of interface
+    phi0 = grain_phi(f, 0)  # the slab (grain 0)
+    p = phi0[0, :]
+    gamma = s["free_energy"][-1] / (phi0.shape[0] * dx)  # per unit length of interface
     w_rel = width(p, dx) / (np.pi ** 2 * eps / 4) - 1
     print(f"eps = {ec} dx: excess energy {gamma:.5f} (gamma_s = 2), width error {w_rel:+.4f}")
     if ec == 4:

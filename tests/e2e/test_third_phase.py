@@ -1,12 +1,14 @@
 """Third-phase stability (docs/validation.md): on a generated 30-grain packing at R = 6 (DO, 30
 steps). With the support rule off (-ghost_support 0, the paper's equations) the default triple
-term γ_αβδ = 10 lets every slot onto the free surfaces (phases_max of the time series reaches K
-by step 20) and the start-up note says the run is below the bound; γ_αβδ = 20 keeps at most 7
+term γ_αβδ = 10 lets third grains onto the free surfaces until some cell's list is full
+(phases_max of the time series reaches N_max, the frames' attribute nmax, by step 20) and the start-up note says the run is below the bound; γ_αβδ = 20 keeps at most 7
 grains per cell, without a note. The default (support rule on, γ_αβδ = 10) keeps at most 7 too
 and says nothing. The series' phases_max and minor_fraction agree with the fields'
 (python/phase_count.py) in the last frame."""
 import os
 import sys
+
+import h5py
 
 import common
 from common import Run, expect
@@ -28,11 +30,12 @@ for name, extra in (("default", []), ("off_g10", ["-ghost_support", 0]),
 
 r10, log10 = runs["off_g10"]
 s10 = r10.series
-K = next(int(w) for w, nxt in zip(log10.split(), log10.split()[1:]) if nxt.startswith("slots"))
+with h5py.File(r10.frames[-1], "r") as f:
+    K = int(f.attrs["nmax"])  # N_max: (value, grain) pairs per cell
 steps = list(s10["step"].astype(int))
 expect(int(s10["phases_max"][0]) == 2, f"off, γ 10: two grains at most per cell at t = 0 ({int(s10['phases_max'][0])})")
 expect(int(s10["phases_max"][steps.index(20)]) == K,
-       f"off, γ 10: every slot in some cell by step 20 ({int(s10['phases_max'][steps.index(20)])} of K = {K})")
+       f"off, γ 10: some cell's list full by step 20 ({int(s10['phases_max'][steps.index(20)])} of N_max = {K})")
 expect("is below" in log10 and "third grain" in log10, "off, γ 10: the start-up note says the run is below the bound")
 
 r20, log20 = runs["off_g20"]
@@ -43,7 +46,7 @@ expect("is below" not in log20, "off, γ 20: no note")
 rd, logd = runs["default"]
 sd = rd.series
 most = int(max(sd["phases_max"]))
-expect(most <= 7, f"default: at most 7 grains per cell of K = {K} ({most})")
+expect(most <= 7, f"default: at most 7 grains per cell, N_max = {K} ({most})")
 expect("is below" not in logd, "default: no note (the support rule is on)")
 expect(float(sd["minor_fraction"][-1]) < float(s10["minor_fraction"][-1]),
        f"default: less mass in third grains than with the rule off ({float(sd['minor_fraction'][-1]):.4g} "

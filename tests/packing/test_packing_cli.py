@@ -1,5 +1,5 @@
 """pfsinter -scene packing from the command line: bad input gives one line naming the option
-or file, exit 1 and no output directory; a short run starts, prints K and finishes."""
+or file, exit 1 and no output directory; a short run starts, prints N_max and finishes."""
 import os
 import sys
 
@@ -19,6 +19,10 @@ cases = [
     (["-packing", p51, "-nx", "40"], "-nx = 40"),
     (["-packing", p51, "-nz", "40", "-dim", "3"], "-nz = 40"),
     (["-packing", p51, "-padding", "3"], "-padding"),
+    # N_max below the two grains a cell starts with; out of range; the dense layout's -slots.
+    (["-packing", p51, "-phases_max", "1"], "option -phases_max = 1"),
+    (["-packing", p51, "-phases_max", "40"], "option -phases_max = 40"),
+    (["-packing", p51, "-slots", "20"], "-slots"),
     ([], "-packing"),
 ]
 for i, (opts, name) in enumerate(cases):
@@ -30,13 +34,17 @@ for i, (opts, name) in enumerate(cases):
            f"{' '.join(opts)}: exit {p.returncode}, stderr {err!r}")
 
 # A short run: the 51-grain packing at radius 8, one step on 2 ranks (no output: 3D fields
-# of 1.2e6 cells x 15 dof take longer to write than the step).
+# of 1.3e6 cells take longer to write than the step).
 p = common.run(exe, base + ["-packing", p51, "-radius", "8", "-ts_max_steps", "1"], None,
                nprocs=2, check=False)
 print(p.stdout)
 start = [ln for ln in p.stdout.splitlines() if "pfsinter: packing" in ln]
+scene = [ln for ln in p.stdout.splitlines() if ln.startswith("pfsinter: scene packing")]
 expect(p.returncode == 0, f"1-step run exits 0 (got {p.returncode}: {p.stderr[-300:]!r})")
-expect(len(start) == 1 and " slots " in start[0] and "51 grains" in start[0],
-       "the packing line names the grains and the number of slots")
+expect(len(start) == 1 and "51 grains" in start[0], "the packing line names the grains")
+# N_max from the initial state: 6 grains at a cell or its face neighbours at -radius 8 (the
+# default neck).
+expect(len(scene) == 1 and ", N_max 6 (6 grains near a cell), 51 grains" in scene[0],
+       f"the scene line names N_max and why: {scene!r}")
 expect("3D grid" in p.stdout and "done: 1 step to" in p.stdout, "3D run takes one step")
 common.finish()

@@ -1,5 +1,6 @@
-// -scene packing: slots by colouring, domain margin, voxelisation against the analytic
-// volumes of the diffuse spheres, the all-grains construction, and rank independence.
+// -scene packing: N_max from the initial state, domain margin, voxelisation against the
+// analytic volumes of the diffuse spheres, the all-grains construction, and rank independence;
+// N_max of the other scenes.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 
 #include "pfsinter/grain_table.hpp"
 #include "pfsinter/model.hpp"
+#include "pfsinter/phases.hpp"
 #include "pfsinter/scene_packing.hpp"
 
 namespace pfs {
@@ -48,6 +50,7 @@ double power_plane(const GrainSpec& a, const GrainSpec& b) {
 
 struct Built {
   Scene s;
+  PhasesMax pm;
   Grid g;
   Vec U = nullptr;
   ~Built() {
@@ -59,7 +62,9 @@ struct Built {
 PetscErrorCode build(MPI_Comm comm, const Params& p, Built* b, bool bruteforce = false) {
   PetscFunctionBeginUser;
   build_packing_scene(p, &b->s);
-  PetscCall(grid_create(comm, 3, b->s.n, b->s.K, p.model.dx, 1, &b->g));
+  b->pm = scene_phases_max(comm, b->s, p);
+  PetscCall(grid_create(comm, 3, b->s.n, b->pm.nmax, static_cast<PetscInt>(b->s.grains.size()),
+                        p.model.dx, 1, &b->g));
   PetscCall(DMCreateGlobalVector(b->g.da, &b->U));
   if (bruteforce) {
     Scene copy = b->s;
@@ -73,28 +78,90 @@ PetscErrorCode build(MPI_Comm comm, const Params& p, Built* b, bool bruteforce =
 
 class PackingScene : public ::testing::TestWithParam<int> {};
 
-TEST_P(PackingScene, SlotMatesKeepTheGapAndKIsSmall) {
+// The most grains at a cell of the state U and at a cell and its 3^dim box neighbours, from
+// the stored ids (a ghosted copy). Collective.
+void stored_phases_max(const Grid& g, Vec U, int* cell_max, int* near_max) {
+  Box b;
+  grid_box(g, &b);
+  Vec L;
+  DMGetLocalVector(g.da, &L);
+  DMGlobalToLocal(g.da, U, INSERT_VALUES, L);
+  const PetscScalar* u;
+  VecGetArrayRead(L, &u);
+  int loc[2] = {0, 0};
+  const PetscInt hi[3] = {g.N[0] - 1, g.N[1] - 1, g.dim == 3 ? g.N[2] - 1 : 0};
+  for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
+    for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
+      for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
+        std::vector<int> seen;
+        int ids[kMaxPhases];
+        loc[0] = std::max(loc[0], read_ids(g, u + b.gindex(i, j, k) * g.dof(), ids));
+        // The cell and its face neighbours (the sweep's stencil).
+        const PetscInt ijk[3] = {i, j, k};
+        auto add = [&](PetscInt ii, PetscInt jj, PetscInt kk) {
+          const int n = read_ids(g, u + b.gindex(ii, jj, kk) * g.dof(), ids);
+          seen.insert(seen.end(), ids, ids + n);
+        };
+        add(i, j, k);
+        for (int d = 0; d < g.dim; ++d)
+          for (int side = -1; side <= 1; side += 2) {
+            PetscInt q[3] = {ijk[0], ijk[1], ijk[2]};
+            q[d] += side;
+            if (q[d] >= 0 && q[d] <= hi[d]) add(q[0], q[1], q[2]);
+          }
+        std::sort(seen.begin(), seen.end());
+        const int distinct = static_cast<int>(std::unique(seen.begin(), seen.end()) - seen.begin());
+        loc[1] = std::max(loc[1], distinct);
+      }
+  VecRestoreArrayRead(L, &u);
+  DMRestoreLocalVector(g.da, &L);
+  int glob[2];
+  MPI_Allreduce(loc, glob, 2, MPI_INT, MPI_MAX, PetscObjectComm((PetscObject)g.da));
+  *cell_max = glob[0];
+  *near_max = glob[1];
+}
+
+// N_max from the scene equals what the voxelised state stores (ids at a cell and its face
+// neighbours); the cell lists are the construction's (at most two grains, ids ascending).
+TEST_P(PackingScene, PhasesMaxFollowsTheStoredState) {
+  const Params p = packing_params(GetParam(), 8);
+  Built b;
+  ASSERT_EQ(build(PETSC_COMM_WORLD, p, &b), 0);
+  int cell_max = 0, near_max = 0;
+  stored_phases_max(b.g, b.U, &cell_max, &near_max);
+  EXPECT_EQ(b.pm.cell_max, cell_max);
+  EXPECT_EQ(b.pm.near_max, near_max);
+  EXPECT_EQ(b.pm.cell_max, 2);
+  EXPECT_GE(b.pm.near_max, 2);
+  EXPECT_EQ(b.pm.nmax, b.pm.near_max);
+  EXPECT_FALSE(b.pm.from_option);
+  // Rank independence: the whole domain on each rank gives the same.
+  const PhasesMax self = scene_phases_max(PETSC_COMM_SELF, b.s, p);
+  EXPECT_EQ(self.nmax, b.pm.nmax);
+  EXPECT_EQ(self.near_max, b.pm.near_max);
+  PetscPrintf(PETSC_COMM_WORLD, "packing %d: %s, dof %d\n", GetParam(),
+              describe_phases_max(b.pm).c_str(), b.g.dof());
+  // -phases_max overrides; below what a cell holds it is refused, naming the option.
+  Params q = p;
+  q.run.phases_max = 7;
+  const PhasesMax set = scene_phases_max(PETSC_COMM_WORLD, b.s, q);
+  EXPECT_EQ(set.nmax, 7);
+  EXPECT_TRUE(set.from_option);
+  q.run.phases_max = 1;
+  try {
+    scene_phases_max(PETSC_COMM_WORLD, b.s, q);
+    ADD_FAILURE() << "-phases_max 1 accepted with two grains at a cell";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("option -phases_max = 1"), std::string::npos) << e.what();
+  }
+}
+
+// The cell-list proximity graph equals the brute-force one.
+TEST_P(PackingScene, ProximityGraphEqualsBruteForce) {
   const Params p = packing_params(GetParam(), 8);
   Scene s;
   build_packing_scene(p, &s);
-  const double gap = packing_slot_gap(p.model);
-  EXPECT_NEAR(gap, 2 * M_PI * M_PI * p.model.eps / 4, 1e-14);
-  std::vector<int> used(s.K, 0);
-  double closest_mates = 1e300;
-  for (size_t a = 0; a < s.grains.size(); ++a) {
-    ASSERT_GE(s.grains[a].slot, 0);
-    ASSERT_LT(s.grains[a].slot, s.K);
-    used[s.grains[a].slot] = 1;
-    for (size_t b = a + 1; b < s.grains.size(); ++b)
-      if (s.grains[a].slot == s.grains[b].slot)
-        closest_mates = std::min(closest_mates, dist(s.grains[a], s.grains[b]) - s.grains[a].radius - s.grains[b].radius);
-  }
-  EXPECT_GE(closest_mates, gap);
-  for (int k = 0; k < s.K; ++k) EXPECT_TRUE(used[k]) << "slot " << k << " is empty";
-  EXPECT_LE(s.K, 20);  // at R = 8 the gap (2W = 19.7 voxels) is 2.5 R: cliques of 14 exist
-  PetscPrintf(PETSC_COMM_WORLD, "packing %d: K = %d, closest slot mates %.3f voxels apart (gap %.3f)\n",
-              GetParam(), s.K, closest_mates / p.model.dx, gap / p.model.dx);
-  // The cell-list graph equals the brute-force one.
+  const double gap = 2 * M_PI * M_PI * p.model.eps / 4;  // two interface widths
   const auto adj = proximity_graph(s.grains, gap);
   size_t edges = 0, brute = 0;
   for (size_t a = 0; a < s.grains.size(); ++a) {
@@ -173,7 +240,7 @@ double quadrature_grain_volume(const std::vector<GrainSpec>& gr, const std::vect
   return sum * h * h * h;
 }
 
-// (c) the solid volume against the sharp spheres minus their lenses, (d) every grain's slot
+// (c) the solid volume against the sharp spheres minus their lenses, (d) every grain's
 // mass against a quadrature of its share of the continuous construction and its sharp volume.
 TEST_P(PackingScene, VoxelisedVolumesMatchTheSpheres) {
   const Params p = packing_params(GetParam(), 8);
@@ -187,7 +254,7 @@ TEST_P(PackingScene, VoxelisedVolumesMatchTheSpheres) {
   VecGetArrayRead(b.U, &u);
   double loc = 0, solid = 0;
   for (PetscInt c = 0; c < box.owned_cells(); ++c)
-    for (int q = 0; q < b.g.K; ++q) loc += u[c * b.g.dof() + q];
+    loc += grains_sum(b.g, u + c * b.g.dof());
   VecRestoreArrayRead(b.U, &u);
   MPI_Allreduce(&loc, &solid, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
   solid *= dv;
@@ -215,7 +282,6 @@ TEST_P(PackingScene, VoxelisedVolumesMatchTheSpheres) {
   for (size_t a = 0; a < s.grains.size(); ++a) {
     Grain gr;
     gr.id = static_cast<PetscInt>(a);
-    gr.slot = s.grains[a].slot;
     gr.x = {s.grains[a].centre[0], s.grains[a].centre[1], s.grains[a].centre[2]};
     t.grains.push_back(gr);
   }
@@ -262,7 +328,7 @@ TEST(PackingSceneInit, IsolatedSphereHasTheDiffuseVolume) {
   p.run.packing = path;
   Built b;
   ASSERT_EQ(build(PETSC_COMM_WORLD, p, &b), 0);
-  ASSERT_EQ(b.g.K, 1);
+  ASSERT_EQ(b.g.nmax, 1);  // one grain: N_max is capped at the number of grains
   PetscReal s0;
   VecStrideNorm(b.U, 0, NORM_1, &s0);
   const double sum = s0 * b.g.cell_volume();
@@ -337,6 +403,47 @@ TEST(PackingSceneInput, ErrorsNameTheOptionOrFile) {
   q = p;
   q.run.padding = 5;
   EXPECT_NE(message(q).find("-padding"), std::string::npos) << message(q);
+}
+
+// N_max of the other scenes: the grains near a cell (at it or a face neighbour), capped at the
+// number of grains; the same as the stored initial state says.
+TEST(ScenePhasesMax, FollowsTheSceneAndItsStoredState) {
+  struct Case {
+    const char* scene;
+    int count;  // -n_particles
+    int nmax, near;
+  };
+  const Case cases[] = {{"two_particle", 0, 2, 2}, {"chain", 8, 2, 2}, {"single", 0, 1, 1},
+                        {"embedded", 0, 2, 2},     {"planar", 0, 1, 1}, {"block_chain", 3, 2, 2}};
+  for (const Case& c : cases) {
+    Params p;
+    p.run.scene = c.scene;
+    if (c.count) p.run.n_particles = c.count;
+    const Scene s = build_scene(p);
+    const PhasesMax pm = scene_phases_max(PETSC_COMM_WORLD, s, p);
+    EXPECT_EQ(pm.nmax, c.nmax) << c.scene << ": " << describe_phases_max(pm);
+    EXPECT_EQ(pm.near_max, c.near) << c.scene;
+    Grid g;
+    ASSERT_EQ(grid_create(PETSC_COMM_WORLD, s.dim, s.n, pm.nmax, static_cast<PetscInt>(s.grains.size()),
+                          p.model.dx, 1, &g), 0);
+    Vec U;
+    ASSERT_EQ(DMCreateGlobalVector(g.da, &U), 0);
+    ASSERT_EQ(scene_initialise(s, g, p.model, U), 0);
+    int cell_max = 0, near_max = 0;
+    stored_phases_max(g, U, &cell_max, &near_max);
+    EXPECT_EQ(pm.cell_max, cell_max) << c.scene;
+    EXPECT_EQ(pm.near_max, near_max) << c.scene;
+    VecDestroy(&U);
+    grid_destroy(&g);
+  }
+  Params p;
+  p.run.phases_max = 1;
+  try {
+    scene_phases_max(PETSC_COMM_WORLD, build_scene(p), p);
+    ADD_FAILURE() << "-phases_max 1 accepted for two particles";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("-phases_max"), std::string::npos) << e.what();
+  }
 }
 
 TEST(PackingNeck, DefaultGrowsEverySphereByTheTwoParticleOverlap) {

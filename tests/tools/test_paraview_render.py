@@ -1,5 +1,6 @@
-"""ParaView opens a run's fields.xmf: pvpython reads every frame and field with the right
-cell count, bounds and values (each sampled cell's value is the HDF5 value at the cell's
+"""ParaView opens a run's fields.xmf: pvpython reads every frame and its cell fields (label,
+phi_vapour, mu, c: the frame's datasets of one value per cell) with the right cell count,
+bounds and values (each sampled cell's phi_vapour and label are the HDF5 values at the cell's
 position), a 2D run lies in the x–y plane (z extent 0) and renders a PNG that shows the
 grains; a 3D run reads the same through every XDMF reader ParaView has. Skipped (exit 77)
 with the reason when pvpython, or a display to render into, is missing."""
@@ -61,7 +62,7 @@ from paraview.simple import *
 
 
 def probe(r):
-    """Times, fields, bounds and sampled cells (centre, phi_vapour) of the last frame."""
+    """Times, fields, bounds and sampled cells (centre, phi_vapour, label) of the last frame."""
     tv = r.TimestepValues
     times = list(tv) if hasattr(tv, "__len__") else [tv]
     r.UpdatePipeline(times[-1])
@@ -69,11 +70,13 @@ def probe(r):
     if d.IsA("vtkMultiBlockDataSet"):
         d = d.GetBlock(0)
     arr = d.GetCellData().GetArray("phi_vapour")
+    lab = d.GetCellData().GetArray("label")
     n = d.GetNumberOfCells()
     cells = []
     for i in range(0, n, max(1, n // 97)) if arr is not None else []:
         b = d.GetCell(i).GetBounds()
-        cells.append([[(b[0] + b[1]) / 2, (b[2] + b[3]) / 2, (b[4] + b[5]) / 2], arr.GetValue(i)])
+        cells.append([[(b[0] + b[1]) / 2, (b[2] + b[3]) / 2, (b[4] + b[5]) / 2], arr.GetValue(i),
+                      lab.GetValue(i) if lab is not None else None])
     names = [d.GetCellData().GetArrayName(k) for k in range(d.GetCellData().GetNumberOfArrays())]
     return {{"reader": type(r).__name__, "times": times, "fields": sorted(names), "cells": n,
              "bounds": list(d.GetBounds()), "sampled": cells,
@@ -124,24 +127,27 @@ def check(key, res, out):
     r = Run(out)
     with h5py.File(r.frames[-1], "r") as f:
         data = {k: f[k][()] for k in f.keys()}
-    pv = data["phi_vapour"]
+    pv, label = data["phi_vapour"], data["label"]
     n = pv.shape[::-1] + (0,) * (3 - pv.ndim)  # cells along x, y, z (2D: none along z)
+    cell_fields = sorted(k for k, v in data.items() if v.shape == pv.shape)
     what = f"{key} ({res['reader']})"
     print(what, {k: v for k, v in res.items() if k != "sampled"})
     expect(np.allclose(res["times"], r.times(), rtol=1e-12, atol=0),
            f"{what}: {len(res['times'])} time steps, the frames' times")
-    expect(res["fields"] == sorted(data), f"{what}: cell fields {res['fields']}")
+    expect(res["fields"] == cell_fields == ["c", "label", "mu", "phi_vapour"],
+           f"{what}: cell fields {res['fields']} (the frame's: {cell_fields})")
     expect(res["cells"] == pv.size, f"{what}: {res['cells']} cells = {pv.size}")
     want = [x for k in range(3) for x in (0.0, n[k] * DX)]
     expect(np.allclose(res["bounds"], want, rtol=1e-6, atol=1e-9),
            f"{what}: bounds {np.round(res['bounds'], 6).tolist()} = {want}"
            + (" (the x–y plane, z extent 0)" if pv.ndim == 2 else ""))
     bad = 0
-    for centre, value in res["sampled"]:
+    for centre, value, lab in res["sampled"]:
         idx = tuple(int(np.floor(centre[k] / DX)) for k in reversed(range(pv.ndim)))
-        bad += not (all(0 <= i < m for i, m in zip(idx, pv.shape)) and pv[idx] == value)
+        bad += not (all(0 <= i < m for i, m in zip(idx, pv.shape)) and pv[idx] == value
+                    and lab is not None and int(label[idx]) == int(lab))
     expect(len(res["sampled"]) > 50 and bad == 0,
-           f"{what}: {len(res['sampled'])} sampled cells hold the HDF5 value at their "
+           f"{what}: {len(res['sampled'])} sampled cells hold the HDF5 values at their "
            f"position ({bad} do not)")
     expect(res["range"] == [float(pv.min()), float(pv.max())], f"{what}: phi_vapour range")
 

@@ -16,7 +16,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "e2e"))
 from common import expect, finish, run  # noqa: E402
-from pfsinter import Run  # noqa: E402
+from pfsinter import Run, fields_from_grains  # noqa: E402
 from pfsinter import grains as gr  # noqa: E402
 from pfsinter import measures as ms  # noqa: E402
 from pfsinter import runinfo  # noqa: E402
@@ -28,16 +28,17 @@ os.makedirs(scratch)
 rng = np.random.default_rng(7)
 
 
-def fields_from_slots(slots):
-    """Sharp fields: slot arrays (0/1), vapour the rest."""
-    f = {f"phi_{i}": s.astype(float) for i, s in enumerate(slots)}
-    f["phi_vapour"] = 1.0 - sum(f.values())
-    return f
+def sharp(grains):
+    """Sharp fields: one 0/1 array per grain (grain id = position), vapour the rest, stored as
+    the program stores them ((value, grain id) pairs per cell)."""
+    return fields_from_grains([g.astype(float) for g in grains])
 
 
 # --- h_α: Σ h = 1 on the simplex, and the formula against a brute-force pair sum ---
-pts = rng.dirichlet(np.ones(4), size=(50,)).T  # vapour + 3 slots at 50 cells
-f = {"phi_vapour": pts[0], **{f"phi_{i}": pts[1 + i] for i in range(3)}}
+pts = rng.dirichlet(np.ones(4), size=(50,)).T  # vapour + 3 grains at 50 cells
+f = fields_from_grains(pts[1:], vapour=pts[0])
+expect(f["phi"].shape == (50, 3) and np.array_equal(f["grain"], np.tile([0, 1, 2], (50, 1))),
+       "stored pairs: three grains in every cell, ascending ids")
 h = ms.interpolation_weights(f)
 expect(np.abs(h.sum(axis=0) - 1).max() < 1e-12, "interpolation weights sum to 1 on the simplex")
 brute = np.array([3 * pts[a] ** 2 - 2 * pts[a] ** 3 + 2 * pts[a] * sum(
@@ -50,18 +51,18 @@ dx = 0.1
 ny, nx = 60, 80
 rect = np.zeros((ny, nx), bool)
 rect[10:30, 5:45] = True
-expect(abs(ms.density(fields_from_slots([rect]), dx) - 1) < 1e-12, "density of a rectangle = 1")
+expect(abs(ms.density(sharp([rect]), dx) - 1) < 1e-12, "density of a rectangle = 1")
 a, gap = 12, 6
 sq0 = np.zeros((ny, nx), bool)
 sq1 = np.zeros((ny, nx), bool)
 sq0[20:20 + a, 10:10 + a] = True
 sq1[20:20 + a, 10 + a + gap:10 + 2 * a + gap] = True
-two = fields_from_slots([sq0, sq1])
+two = sharp([sq0, sq1])
 rho = ms.density(two, dx)
 expect(abs(rho - 2 * a / (2 * a + gap)) < 1e-12, f"density of two squares with a gap {rho:.6f}")
 yy, xx = np.mgrid[0:200, 0:200] + 0.5
 disc = (xx - 100) ** 2 + (yy - 100) ** 2 < 60**2
-rho = ms.density(fields_from_slots([disc]), dx)
+rho = ms.density(sharp([disc]), dx)
 expect(abs(rho / (np.pi / 4) - 1) < 0.01, f"density of a sharp disc {rho:.4f} (π/4 = 0.7854)")
 bary = ms.grain_barycentres(two, dx)
 expect(np.allclose(sorted(b[0] for b in bary.values()),
@@ -69,14 +70,17 @@ expect(np.allclose(sorted(b[0] for b in bary.values()),
 expect(abs(ms.end_distance(two, dx) - (a + gap) * dx) < 1e-12, "end-grain distance")
 expect(ms.coordination(two, dx)[0] == 0, "separated squares: no contacts")
 
-# --- coordination on a 3x3 block lattice, slots by 2x2 colouring (slot-mates never touch) ---
+# --- coordination on a 3x3 block lattice of nine grains ---
 n, w = 3, 10
-slots = [np.zeros((n * w + 10, n * w + 10), bool) for _ in range(4)]
+blocks = [np.zeros((n * w + 10, n * w + 10), bool) for _ in range(n * n)]
 for i, j in itertools.product(range(n), range(n)):
-    slots[2 * (i % 2) + (j % 2)][5 + i * w:5 + (i + 1) * w, 5 + j * w:5 + (j + 1) * w] = True
-lat = fields_from_slots(slots)
-labels, slot_of = ms.label_map(lat)
-expect(labels.max() == 9, f"label map: 9 grains from 4 slots (got {labels.max()})")
+    blocks[n * i + j][5 + i * w:5 + (i + 1) * w, 5 + j * w:5 + (j + 1) * w] = True
+lat = sharp(blocks)
+labels = ms.label_map(lat)
+expect(sorted(np.unique(labels[labels > 0])) == list(range(1, 10)) and labels[0, 0] == 0,
+       f"label map: grain ids 0..8 as labels 1..9, vapour 0 (got {np.unique(labels)})")
+expect(np.array_equal(np.where(labels > 0, labels - 1, -1), lat["label"]),
+       "label map = the stored label field on sharp fields")
 expect(len(ms.contact_pairs(labels)) == 12, "3x3 lattice: 12 contacts")
 mean, per = ms.coordination(lat, dx)
 expect(abs(mean - 24 / 9) < 1e-12 and sorted(per.values()) == [2] * 4 + [3] * 4 + [4],
@@ -280,7 +284,7 @@ expect(v_last[0] > 0 > v_last[-1] and np.all(np.diff(v_last) < 0),
 kind, ax = summary(pk)
 s_pk = Run(pk).series
 f_last, _ = Run(pk).fields(-1)
-labels, _ = ms.label_map(f_last)
+labels = ms.label_map(f_last)
 mid = labels[labels.shape[0] // 2]
 img = np.ma.filled(ax[0, 1].get_images()[0].get_array(), 0)
 expect(kind == "packing", f"4-sphere packing: scene {kind}")

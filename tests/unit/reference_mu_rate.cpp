@@ -12,7 +12,7 @@ PetscErrorCode advection_mu_rate(const Grid& g, const CellCache& cc, const Advec
   Box b;
   PetscCall(grid_box(g, &b));
   const Stencil st(g, b);
-  const int K = g.K, n = K + 1;
+  const int K = static_cast<int>(g.n_grains), n = K + 1;  // the cache is n_grains + 1 wide
   std::vector<int> active(n);
   std::vector<double> pc(n), dphi(n);
   PetscScalar* r;
@@ -23,8 +23,8 @@ PetscErrorCode advection_mu_rate(const Grid& g, const CellCache& cc, const Advec
         const PetscInt c = b.gindex(i, j, k);
         const int na = active_phases(cc, c, st.faces(i, j, k), active.data());
         // The advection rule of the right-hand side (sweep.cpp): each active grain's divergence
-        // A_s outside λ; the derived vapour takes −ΣA_s where it is active, else the grains'
-        // mean is removed so that Σφ stays 1; the solid moves with J = Σ h_s v_s. One grain
+        // A_g outside λ; the derived vapour takes −ΣA_g where it is active, else the grains'
+        // mean is removed so that Σφ stays 1; the solid moves with J = Σ h_g v_g. One grain
         // alone in the stencil has no net advection (a constant field).
         const double* p = cc.phases(c);
         int nc = 1;

@@ -11,8 +11,8 @@
 namespace pfs {
 
 // χ ∂μ/∂t at every owned cell from the advection alone, for the velocities of `adv`:
-// ∂c/∂t − ∂h_S/∂t with ∂φ_s/∂t = −A_s (the RHS's advection of the slots, the derived vapour
-// taking −ΣA_s) and ∂c/∂t = −∇·Σ h_s v_s. Linear in the velocities for fixed upwind
+// ∂c/∂t − ∂h_S/∂t with ∂φ_g/∂t = −A_g (the RHS's advection of the grains, the derived vapour
+// taking −ΣA_g) and ∂c/∂t = −∇·Σ h_g v_g. Linear in the velocities for fixed upwind
 // directions. `cc` is filled from the ghosted state with want_h; `rate` is a global Vec of
 // the dof-1 DMDA `dm1` (gb_jump_dm).
 PetscErrorCode advection_mu_rate(const Grid& g, const CellCache& cc, const AdvectionField& adv,

@@ -5,19 +5,19 @@
 
 #include "pfsinter/coordination.hpp"
 #include "pfsinter/diagnostics.hpp"
+#include "pfsinter/phases.hpp"
 #include "pfsinter/scene.hpp"
 
 using namespace pfs;
 
 namespace {
 
-// A 2D test scene of n × n cells and K slots (the test adds grains where it needs them).
-Scene square_scene(PetscInt n, int K) {
+// A 2D test scene of n × n cells (the test adds grains where it needs them).
+Scene square_scene(PetscInt n) {
   Scene s;
   s.kind = "test";
   s.dim = 2;
   s.n[0] = s.n[1] = n;
-  s.K = K;
   return s;
 }
 
@@ -75,10 +75,10 @@ TEST(Coordination, AveragesTheGrainsInsideTheShrunkBox) {
 }
 
 TEST(Coordination, LabelFieldOfAGridOfTouchingDiscs) {
-  // 3 × 3 discs R = 1 at the two-particle distance 2R − π²ε/12 (a GB from t = 0), slots by
-  // parity so that neighbours differ; diagonal pairs meet only across a pore.
+  // 3 × 3 discs R = 1 at the two-particle distance 2R − π²ε/12 (a GB from t = 0); diagonal
+  // pairs meet only across a pore.
   ModelParams m;
-  Scene s = square_scene(72, 4);
+  Scene s = square_scene(72);
   const double R = 1.0, d = 2 * R - M_PI * M_PI * m.eps / 12, x0 = 3.6 - d;
   GrainTable t;
   t.dim = 2;
@@ -86,16 +86,14 @@ TEST(Coordination, LabelFieldOfAGridOfTouchingDiscs) {
     for (int i = 0; i < 3; ++i) {
       GrainSpec gs;
       gs.centre[0] = x0 + i * d, gs.centre[1] = x0 + j * d, gs.radius = R;
-      gs.slot = (i % 2) + 2 * (j % 2);
       s.grains.push_back(gs);
       Grain gr;
       gr.id = j * 3 + i;
-      gr.slot = gs.slot;
       gr.x = {gs.centre[0], gs.centre[1], 0};
       t.grains.push_back(gr);
     }
-  Grid g;
-  ASSERT_EQ(grid_create(PETSC_COMM_WORLD, 2, s.n, s.K, m.dx, 1, &g), 0);
+  Grid g;  // N_max 4: at most two grains share a point of the initial state
+  ASSERT_EQ(grid_create(PETSC_COMM_WORLD, 2, s.n, 4, 9, m.dx, 1, &g), 0);
   Vec U, Ul;
   DMCreateGlobalVector(g.da, &U);
   DMCreateLocalVector(g.da, &Ul);
@@ -129,9 +127,9 @@ TEST(Diagnostics, CountTheGrainsThatShareACell) {
   // 8 × 8 cells of one grain, except a cell with three grains (0.5, 0.3, 0.2: 0.2 beyond the two
   // largest) and one with four (0.25 each: 0.5 beyond them). Every cell's grains sum to 1.
   ModelParams m;
-  const Scene s = square_scene(8, 4);
+  const Scene s = square_scene(8);
   Grid g;
-  ASSERT_EQ(grid_create(PETSC_COMM_WORLD, 2, s.n, s.K, m.dx, 1, &g), 0);
+  ASSERT_EQ(grid_create(PETSC_COMM_WORLD, 2, s.n, 4, 4, m.dx, 1, &g), 0);
   Vec U, Ul;
   DMCreateGlobalVector(g.da, &U);
   DMCreateLocalVector(g.da, &Ul);
@@ -141,11 +139,13 @@ TEST(Diagnostics, CountTheGrainsThatShareACell) {
   DMDAGetCorners(g.da, &xs, &ys, nullptr, &xm, &ym, nullptr);
   for (PetscInt j = ys; j < ys + ym; ++j)
     for (PetscInt i = xs; i < xs + xm; ++i) {
+      const int ids[4] = {0, 1, 2, 3};
       double phi[4] = {1, 0, 0, 0};
-      if (i == 2 && j == 3) phi[0] = 0.5, phi[1] = 0.3, phi[2] = 0.2;
-      if (i == 6 && j == 6) phi[0] = phi[1] = phi[2] = phi[3] = 0.25;
-      for (int a = 0; a < 4; ++a) u[j][i][a] = phi[a];
-      u[j][i][4] = 1.0;
+      int n = 1;
+      if (i == 2 && j == 3) phi[0] = 0.5, phi[1] = 0.3, phi[2] = 0.2, n = 3;
+      if (i == 6 && j == 6) phi[0] = phi[1] = phi[2] = phi[3] = 0.25, n = 4;
+      write_cell(g, u[j][i], ids, phi, n);
+      u[j][i][g.conc()] = 1.0;
     }
   DMDAVecRestoreArrayDOF(g.da, U, &u);
   DMGlobalToLocal(g.da, U, INSERT_VALUES, Ul);

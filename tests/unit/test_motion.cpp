@@ -11,6 +11,8 @@
 #include "pfsinter/gb_integrals.hpp"
 #include "pfsinter/grain_sweep.hpp"
 #include "pfsinter/mdi_absorption.hpp"
+#include "pfsinter/phases.hpp"
+#include "pfsinter/relist.hpp"
 #include "reference_mu_rate.hpp"
 #include "pfsinter/rhs.hpp"
 #include "pfsinter/velocity.hpp"
@@ -43,7 +45,9 @@ struct PairState {
     p.run.scene = "two_particle";
     p.run.radius = 10;
     scene = build_scene(p);
-    grid_create(PETSC_COMM_WORLD, 2, scene.n, scene.K, m.dx, 2, &g);
+    const int nmax = scene_phases_max(PETSC_COMM_WORLD, scene, p).nmax;
+    grid_create(PETSC_COMM_WORLD, 2, scene.n, nmax, static_cast<PetscInt>(scene.grains.size()), m.dx, 2,
+                &g);
     DMCreateGlobalVector(g.da, &U);
     DMCreateLocalVector(g.da, &Ul);
     scene_initialise(scene, g, m, U);
@@ -55,11 +59,11 @@ struct PairState {
     for (PetscInt j = ys; j < ys + ym; ++j)
       for (PetscInt i = xs; i < xs + xm; ++i) {
         const double x = g.x(0, i), band = std::exp(-std::pow((x - xmid) / 0.3, 2));
-        u[j][i][2] += m.chi * dmu * band;  // c = h_S + χμ: shifts μ by dmu·band
+        u[j][i][g.conc()] += m.chi * dmu * band;  // c = h_S + χμ: shifts μ by dmu·band
       }
     DMDAVecRestoreArrayDOF(g.da, U, &u);
   }
-  // The reference passes' cache of the ghosted state (with the slots' h).
+  // The reference passes' cache of the ghosted state (with the grains' h).
   void fill_cache(CellCache* cc) {
     DMGlobalToLocal(g.da, U, INSERT_VALUES, Ul);
     Box b;
@@ -69,6 +73,13 @@ struct PairState {
     VecGetArrayRead(Ul, &u);
     fill_cell_cache(g, b, m, u, cc);
     VecRestoreArrayRead(Ul, &u);
+  }
+  // Every cell also stores, at 0, its neighbours' grains (the general path's pre-step), so that
+  // the right-hand side gives a rate to a grain the advection brings in.
+  void relist() {
+    double short_cells = 0;
+    relist_state(g, U, Ul, &short_cells);
+    EXPECT_EQ(short_cells, 0.0);
   }
   ~PairState() {
     VecDestroy(&U);
@@ -133,9 +144,9 @@ TEST(Vacancies, VolumeFactorIsOmegaAvogadroOverMolarVolume) {
 
 namespace {
 
-// The GB's deficit χ(μ̂ − μ̄) of a two-grain state, μ̂ the surface mean (weights 4φ_Vφ_s), μ̄
+// The GB's deficit χ(μ̂ − μ̄) of a two-grain state, μ̂ the surface mean (weights 4φ_Vφ_g), μ̄
 // the GB mean of gb_contacts (weights 4φ_0φ_1 over φ_0φ_1 ≥ g_T).
-double pair_deficit(PairState& st, Vec U, const GrainTable& t) {
+double pair_deficit(PairState& st, Vec U) {
   const Grid& g = st.g;
   DMGlobalToLocal(g.da, U, INSERT_VALUES, st.Ul);
   Box b;
@@ -164,7 +175,7 @@ double pair_deficit(PairState& st, Vec U, const GrainTable& t) {
   VecRestoreArray(mu, &s);
   MPI_Allreduce(MPI_IN_PLACE, sw, 2, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
   std::vector<Contact> all;
-  gb_contacts(g, U, mu, t, GbParams{st.m.eps, 0.14}, &all);
+  gb_contacts(g, U, mu, GbParams{st.m.eps, 0.14}, &all);
   VecDestroy(&mu);
   DMDestroy(&dm1);
   EXPECT_EQ(all.size(), 1u);
@@ -190,8 +201,9 @@ TEST(Absorption, ConstraintStepRemovesTheDeficit) {
     MotionReport rep;
     motion.update(st.g, st.m, st.U, st.Ul, dt, &rep);
     ASSERT_EQ(rep.limit_factor, 1.0);
-    const double before = pair_deficit(st, st.U, motion.table());
+    const double before = pair_deficit(st, st.U);
     // One Euler step of the advection alone: the RHS with the velocities minus without.
+    st.relist();
     Vec F0, F1, U1;
     VecDuplicate(st.U, &F0);
     VecDuplicate(st.U, &F1);
@@ -202,7 +214,7 @@ TEST(Absorption, ConstraintStepRemovesTheDeficit) {
     rhs_evaluate(st.g, st.m, st.Ul, F0, &w, nullptr);
     VecAXPY(F1, -1.0, F0);
     VecWAXPY(U1, dt, F1, st.U);
-    const double after = pair_deficit(st, U1, motion.table());
+    const double after = pair_deficit(st, U1);
     VecDestroy(&F0);
     VecDestroy(&F1);
     VecDestroy(&U1);
@@ -248,7 +260,7 @@ TEST(GbMeasure, VapourMaxKeepsTheCellsInsideTheSolid) {
   for (double vmax : {1.0, 0.05, 0.0}) {
     GbParams gp{st.m.eps, 0.14, vmax};
     std::vector<Contact> all;
-    gb_contacts(st.g, st.U, nullptr, motion.table(), gp, &all);
+    gb_contacts(st.g, st.U, nullptr, gp, &all);
     V.push_back(all.empty() ? 0.0 : all[0].V);
   }
   EXPECT_GT(V[0], 0.0);
@@ -279,6 +291,7 @@ void response_against_rhs(double ghost_support, double tol) {
   motion.update(st.g, st.m, st.U, st.Ul, 1e-5, &rep);
   AdvectionField adv = motion.field();
   adv.velocity = {{3.0, 0.5, 0}, {-2.0, 0.25, 0}};  // approach, and some shear
+  st.relist();
   const Grid& g = st.g;
   Box b;
   grid_box(g, &b);
@@ -296,17 +309,21 @@ void response_against_rhs(double ghost_support, double tol) {
   rhs_evaluate(g, st.m, st.Ul, F1, &w, &adv);
   rhs_evaluate(g, st.m, st.Ul, F0, &w, nullptr);
   VecAXPY(F1, -1.0, F0);
-  const PetscScalar *f, *rr;
+  const PetscScalar *f, *rr, *u;
   VecGetArrayRead(F1, &f);
   VecGetArrayRead(r, &rr);
+  VecGetArrayRead(st.U, &u);
   double worst = 0, scale = 0;
-  const int n = g.K + 1;
+  const int n = static_cast<int>(g.n_grains) + 1;
   for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
     for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
       const PetscInt o = b.oindex(i, j, 0);
       const double* p = cc.phases(b.gindex(i, j, 0));
       std::vector<double> dphi(n, 0.0);
-      for (int s = 0; s < g.K; ++s) dphi[1 + s] = f[o * g.dof() + s], dphi[0] -= dphi[1 + s];
+      // The rates of the cell's stored grains (entry e holds grain ids[e]).
+      int ids[kMaxPhases];
+      const int ns = read_ids(g, u + o * g.dof(), ids);
+      for (int e = 0; e < ns; ++e) dphi[1 + ids[e]] = f[o * g.dof() + g.value(e)], dphi[0] -= dphi[1 + ids[e]];
       double want = f[o * g.dof() + g.conc()];
       for (int a = 0; a < n; ++a) want -= model::dh_solid(p, n, a) * dphi[a];
       worst = std::max(worst, std::fabs(rr[o] - want));
@@ -314,6 +331,7 @@ void response_against_rhs(double ghost_support, double tol) {
     }
   VecRestoreArrayRead(F1, &f);
   VecRestoreArrayRead(r, &rr);
+  VecRestoreArrayRead(st.U, &u);
   EXPECT_GT(scale, 1.0);
   EXPECT_LT(worst, tol * scale);
   VecDestroy(&F0);
@@ -351,15 +369,13 @@ TEST(GrainSweep, EqualsTheReferenceGbIntegralsAndResponse) {
   VecRestoreArray(mu, &s);
   const GbParams gp{st.m.eps, 0.14};
   std::vector<Contact> ref;
-  gb_contacts(g, st.U, mu, motion.table(), gp, &ref);
+  gb_contacts(g, st.U, mu, gp, &ref);
   GrainSweepSpec spec;
   spec.gb = true;
   spec.gbp = gp;
-  const AdvectionField& adv0 = motion.field();
-  const OwnerFn owner = [&](PetscInt c, int sl, const Vec3&) { return adv0.owner_of(c, sl); };
   SweepWork w;
   GrainSweepSums sums;
-  ASSERT_EQ(grain_sweep(g, st.m, st.Ul, &w, owner, motion.table().grains.size(), spec, &sums), 0);
+  ASSERT_EQ(grain_sweep(g, st.m, st.Ul, &w, spec, &sums), 0);
   ASSERT_EQ(ref.size(), 1u);
   ASSERT_EQ(sums.contacts.size(), 1u);
   const Contact &a = ref[0], &c = sums.contacts[0];
@@ -376,7 +392,7 @@ TEST(GrainSweep, EqualsTheReferenceGbIntegralsAndResponse) {
   adv.velocity = {{3.0, 0.5, 0}, {-2.0, 0.25, 0}};
   advection_mu_rate(g, cc, adv, r);
   std::vector<Contact> rref;
-  gb_contacts(g, st.U, r, motion.table(), gp, &rref);
+  gb_contacts(g, st.U, r, gp, &rref);
   std::vector<double> resp;
   ASSERT_EQ(gb_response(g, st.m, st.Ul, &w, adv, gp, sums.contacts, &resp), 0);
   ASSERT_EQ(resp.size(), 1u);
@@ -385,43 +401,4 @@ TEST(GrainSweep, EqualsTheReferenceGbIntegralsAndResponse) {
   VecDestroy(&mu);
   VecDestroy(&r);
   DMDestroy(&dm1);
-}
-
-// The owner map's epochs: after 300 re-maps (past the 8-bit epoch's wrap) with two grains of
-// one slot trading places, every (cell, slot) owner is that of a freshly built map — no entry
-// of an earlier map is taken for current.
-TEST(AdvectionOwner, EveryEpochGivesTheOwnersOfAFreshMap) {
-  PairState st(-0.05);
-  const Grid& g = st.g;
-  GrainTable t;
-  t.dim = g.dim;
-  for (int q = 0; q < 2; ++q) {
-    Grain gr;
-    gr.id = q;
-    gr.slot = 0;
-    gr.mass = 1.0;
-    t.grains.push_back(gr);
-  }
-  Box b;
-  grid_box(g, &b);
-  const double L = g.extent(0);
-  AdvectionField a;
-  int changed = 0;
-  for (int e = 0; e < 300; ++e) {
-    const bool swap = e % 2 == 1;
-    t.grains[0].x = {swap ? 0.75 * L : 0.25 * L, 0.5 * g.extent(1), 0};
-    t.grains[1].x = {swap ? 0.25 * L : 0.75 * L, 0.5 * g.extent(1), 0};
-    ASSERT_EQ(advection_owner_map(g, t, &a), 0);
-    AdvectionField fresh;
-    ASSERT_EQ(advection_owner_map(g, t, &fresh), 0);
-    // Every other epoch asks only the left half: the right half's entries go stale.
-    const PetscInt cells = b.ghosted_cells(), asked = e % 4 == 2 ? cells / 2 : cells;
-    for (PetscInt c = 0; c < asked; ++c)
-      for (int s = 0; s < g.K; ++s) {
-        const PetscInt want = fresh.owner_of(c, s);
-        ASSERT_EQ(a.owner_of(c, s), want) << "epoch " << e << " cell " << c << " slot " << s;
-        if (s == 0 && want == 1 && !swap) ++changed;
-      }
-  }
-  EXPECT_GT(changed, 0);
 }

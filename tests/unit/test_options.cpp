@@ -42,6 +42,31 @@ TEST(Options, BadValuesNameTheOption) {
   EXPECT_EQ(error_of("-radius", "12"), "");
 }
 
+// N_max: 0 (from the scene) up to kMaxPhases; the dense layout's -slots is gone, and giving it
+// is the one-line error of any option nobody reads.
+TEST(Options, PhasesMaxAndNoSlots) {
+  EXPECT_EQ(error_of("-phases_max", "6"), "");
+  EXPECT_EQ(error_of("-phases_max", "0"), "");
+  EXPECT_NE(error_of("-phases_max", "-1").find("option -phases_max = -1 is out of range"), std::string::npos)
+      << error_of("-phases_max", "-1");
+  EXPECT_NE(error_of("-phases_max", "33").find("option -phases_max"), std::string::npos);
+  PetscOptionsClear(nullptr);
+  PetscOptionsSetValue(nullptr, "-phases_max", "5");
+  EXPECT_EQ(read_params(Options(pfsinter_option_table())).run.phases_max, 5);
+  PetscOptionsClear(nullptr);
+  for (const auto& spec : pfsinter_option_table()) EXPECT_NE(spec.name, "slots");
+  PetscOptionsSetValue(nullptr, "-slots", "12");
+  read_params(Options(pfsinter_option_table()));
+  std::string what;
+  try {
+    check_unused_options();
+  } catch (const InputError& e) {
+    what = e.what();
+  }
+  PetscOptionsClear(nullptr);
+  EXPECT_NE(what.find("unknown or unused option -slots"), std::string::npos) << what;
+}
+
 TEST(Options, HelpListsEveryOptionWithDefaultAndRange) {
   const Options o(pfsinter_option_table());
   const std::string h = o.help_text("pfsinter");
@@ -122,7 +147,7 @@ TEST(Options, NumbersForPeople) {
   EXPECT_EQ(format_number(-1), "-1");
   EXPECT_EQ(format_number(1e300), "1e+300");
   EXPECT_EQ(count_of(1, "grain"), "1 grain");
-  EXPECT_EQ(count_of(2, "slot"), "2 slots");
+  EXPECT_EQ(count_of(2, "phase"), "2 phases");
   const std::string h = Options(pfsinter_option_table()).help_text("pfsinter");
   EXPECT_NE(h.find("[0, 1048576]"), std::string::npos);  // -nx: was [0, 1.04858e+06]
   EXPECT_EQ(h.find("1.04858e+06"), std::string::npos);

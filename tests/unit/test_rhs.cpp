@@ -24,7 +24,8 @@ struct SmallGrid {
   CellCache cc;
   SmallGrid(int nx, int ny, unsigned seed) {
     g.dim = 2;
-    g.K = 3;
+    g.nmax = 3;
+    g.n_grains = 3;
     g.N[0] = nx;
     g.N[1] = ny;
     g.N[2] = 1;
@@ -101,7 +102,8 @@ TEST(Forces, PlanarProfileIsInEquilibrium) {
   // two-phase force difference (what drives φ) is small compared with its parts.
   Grid g;
   g.dim = 2;
-  g.K = 1;
+  g.nmax = 1;
+  g.n_grains = 1;
   g.N[0] = 40;
   g.N[1] = 1;
   g.dx = 0.05;  // ε = 8Δx
@@ -216,21 +218,6 @@ TEST(Projection, RoundOffNegativesChangeNothingButThemselves) {
   EXPECT_NEAR(vapour_of(b, 3), 0.0, 2e-16);
 }
 
-TEST(Scenes, ChainSlotsKeepSlotMatesTwoWidthsApart) {
-  // MODEL.md §6: R = 8 voxels, D = 1.5R gives K = 3.
-  const Options o(pfsinter_option_table());
-  Params p;
-  p.run.scene = "chain";
-  p.run.radius = 8;
-  p.run.distance = 12;
-  p.run.n_particles = 8;
-  const Scene s = build_scene(p);
-  EXPECT_EQ(s.K, 3);
-  for (size_t i = 0; i < s.grains.size(); ++i) EXPECT_EQ(s.grains[i].slot, static_cast<int>(i % 3));
-  p.run.scene = "two_particle";
-  EXPECT_EQ(build_scene(p).K, 2);
-}
-
 TEST(Scenes, GrainsOutsideTheDomainAreRejected) {
   Params p;
   p.run.scene = "two_particle";
@@ -244,7 +231,7 @@ class DmdaTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const PetscInt n[3] = {70, 64, 1};
-    ASSERT_EQ(grid_create(PETSC_COMM_WORLD, 2, n, 2, 0.1, 1, &g), 0);
+    ASSERT_EQ(grid_create(PETSC_COMM_WORLD, 2, n, 2, 2, 0.1, 1, &g), 0);
     ASSERT_EQ(DMCreateGlobalVector(g.da, &U), 0);
     ASSERT_EQ(DMCreateGlobalVector(g.da, &F), 0);
     ASSERT_EQ(DMCreateLocalVector(g.da, &Ul), 0);
@@ -262,7 +249,7 @@ class DmdaTest : public ::testing::Test {
     PetscInt xs, ys, xm, ym;
     DMDAGetCorners(g.da, &xs, &ys, nullptr, &xm, &ym, nullptr);
     for (PetscInt j = ys; j < ys + ym; ++j)
-      for (PetscInt i = xs; i < xs + xm; ++i) u[j][i][2] += 0.05 * std::sin(0.3 * i + 0.2 * j);
+      for (PetscInt i = xs; i < xs + xm; ++i) u[j][i][g.conc()] += 0.05 * std::sin(0.3 * i + 0.2 * j);
     DMDAVecRestoreArrayDOF(g.da, U, &u);
     DMGlobalToLocal(g.da, U, INSERT_VALUES, Ul);
   }
@@ -291,7 +278,8 @@ TEST_F(DmdaTest, SolidFluxSumsToZeroAndPhaseRatesKeepTheSimplex) {
   int gb_cells = 0;
   for (PetscInt j = std::max<PetscInt>(ys, 1); j < std::min<PetscInt>(ys + ym, g.N[1] - 1); ++j)
     for (PetscInt i = std::max<PetscInt>(xs, 1); i < std::min<PetscInt>(xs + xm, g.N[0] - 1); ++i) {
-      // Where no vapour is in the stencil, λ over the two grains makes their rates cancel.
+      // Where no vapour is in the stencil, λ over the two grains makes their rates cancel (both
+      // stored: entries 0 and 1 are grains 0 and 1).
       const bool no_vapour = vapour(j, i) <= 1e-14 && vapour(j, i - 1) <= 1e-14 &&
                              vapour(j, i + 1) <= 1e-14 && vapour(j - 1, i) <= 1e-14 &&
                              vapour(j + 1, i) <= 1e-14;
@@ -302,8 +290,8 @@ TEST_F(DmdaTest, SolidFluxSumsToZeroAndPhaseRatesKeepTheSimplex) {
     }
   for (PetscInt j = ys; j < ys + ym; ++j)
     for (PetscInt i = xs; i < xs + xm; ++i) {
-      dc += f[j][i][2];
-      dcabs += std::fabs(f[j][i][2]);
+      dc += f[j][i][g.conc()];
+      dcabs += std::fabs(f[j][i][g.conc()]);
     }
   DMDAVecRestoreArrayDOF(g.da, F, &f);
   DMDAVecRestoreArrayDOF(g.da, Ul, &u);
