@@ -259,13 +259,13 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
           pc[nc] = value_of(g, uc, gr);
           double div_phi, div_h;
           advective_divergence_pair(
-              g, b, st, adv, gr, [&](PetscInt cc) { return value_of(g, u + cc * dof, gr); },
+              g, b, st, adv, gr, [&](PetscInt cc) { return w->value(cc, u + cc * dof, gr); },
               [&](PetscInt cc) {
                 const SweepWork::Derived& dd = w->at(cc);
                 model::Sums sm;
                 sm.s1 = dd.s1;
                 sm.s2 = dd.s2;
-                return model::h_from_sums(sm, value_of(g, u + cc * dof, gr));
+                return model::h_from_sums(sm, w->value(cc, u + cc * dof, gr));
               },
               i, j, k, &div_phi, &div_h);
           dphi[nc] = -div_phi;

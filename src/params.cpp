@@ -39,7 +39,7 @@ std::vector<OptionSpec> pfsinter_option_table() {
       {"grid_n", T::Int, "2", 1, 64, "", "grains per direction in the grid scene", {}, "scene=grid"},
       {"phases_max", T::Int, "0", 0, kMaxPhases, "",
        "N_max, the (value, grain id) pairs stored per cell; 0 = from the scene (the most grains "
-       "of the initial state at a cell and its neighbours, + 2)"},
+       "of the initial state at a cell and its face neighbours)"},
       {"distance", T::Real, "0", 0, inf, "voxels",
        "centre distance of neighbouring particles; 0 = 2R - pi^2 eps/12 (a GB from t = 0)",
        {}, "scene=two_particle|chain|grid"},

@@ -21,6 +21,8 @@ void SweepWork::resize(const Grid& g, const Box& b, PetscInt rows) {
   tile_first = 0;
   const size_t n = static_cast<size_t>(planes) * static_cast<size_t>(plane_size);
   if (ring.size() < n) ring.assign(n, Derived{});
+  nmax = g.nmax;
+  if (ids.size() < n * nmax) ids.assign(n * nmax, 0);
   plane_base.resize(b.gm[outer]);
   for (PetscInt p = 0; p < b.gm[outer]; ++p) plane_base[p] = (p % planes) * plane_size;
 }
@@ -71,7 +73,12 @@ void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const P
   const int dof = g.dof();
   const PetscInt ps = w->plane_size, first = (p - b.gs[w->outer]) * w->plane_stride + w->tile_first;
   const PetscInt base = w->plane_base[p - b.gs[w->outer]];
-  for (PetscInt off = 0; off < ps; ++off) derive_cell(g, m, u + (first + off) * dof, &w->ring[base + off]);
+  for (PetscInt off = 0; off < ps; ++off) {
+    const PetscScalar* uc = u + (first + off) * dof;
+    SweepWork::Derived& d = w->ring[base + off];
+    derive_cell(g, m, uc, &d);
+    d.n = read_ids(g, uc, &w->ids[static_cast<size_t>(base + off) * w->nmax]);
+  }
 }
 
 namespace {
@@ -106,7 +113,10 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
   std::vector<double> vals(7 * static_cast<size_t>(n)), grad(n), force(n), chem(n), rate(n), a_s(n),
       scratch(4 * static_cast<size_t>(n)), sup(n), adv_rate(n);
   std::vector<int> iscratch(2 * static_cast<size_t>(n));
-  CellPhases cp[7];
+  // The advection's table (13 cells × the listed phases); each listed grain's place in the list
+  // (−1: not listed, set per cell and reset after it) and the cell's grains.
+  std::vector<double> adv_qv(advect ? 13 * static_cast<size_t>(n) : 0), adv_qh(adv_qv.size());
+  std::vector<int> pos_of(static_cast<size_t>(g.n_grains), -1), grains_of(7 * static_cast<size_t>(g.nmax));
   double flops = 0;
   PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
         const PetscInt r0 = w->ring_index(c);
@@ -122,44 +132,45 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
             rn[q] = r0 + delta;
         }
         // The active list: the vapour where any of the 7 cells holds it, then the union of the
-        // grains with a positive value there (ascending phase index 1 + id, merged).
+        // grains with a positive value there (ascending phase index 1 + id); pos_of[id] is a
+        // listed grain's place in the list until the cell is done.
         int na = 0;
-        bool vapour = w->ring[r0].phi_v > 0;
-        read_cell(g, u + c * dof, &cp[0]);
-        for (int q = 0; q < f.count; ++q) {
-          vapour = vapour || w->ring[rn[q]].phi_v > 0;
-          read_cell(g, u + f.idx[q] * dof, &cp[q + 1]);
+        const PetscInt cell_of[7] = {c, f.idx[0], f.idx[1], f.idx[2], f.idx[3], f.idx[4], f.idx[5]};
+        const PetscInt ring_of[7] = {r0, rn[0], rn[1], rn[2], rn[3], rn[4], rn[5]};
+        bool vapour = false;
+        int ng = 0;
+        for (int q = 0; q <= f.count; ++q) {
+          const SweepWork::Derived& d = w->ring[ring_of[q]];
+          vapour = vapour || d.phi_v > 0;
+          const int* id = w->ids_at(ring_of[q]);
+          const PetscScalar* uq = u + cell_of[q] * dof;
+          for (int e = 0; e < d.n; ++e)
+            if (uq[e] > 0 && pos_of[id[e]] < 0) pos_of[id[e]] = 0, grains_of[ng++] = id[e];
         }
+        for (int x = 1; x < ng; ++x)  // a handful: insertion sort
+          for (int y = x; y > 0 && grains_of[y - 1] > grains_of[y]; --y) std::swap(grains_of[y - 1], grains_of[y]);
         if (vapour) list[na++] = model::kVapour;
-        {
-          int pos[7] = {0, 0, 0, 0, 0, 0, 0};
-          for (;;) {
-            int next = INT_MAX;
-            for (int q = 0; q <= f.count; ++q) {
-              const CellPhases& e = cp[q];
-              while (pos[q] < e.n && !(e.v[pos[q]] > 0)) ++pos[q];
-              if (pos[q] < e.n && e.id[pos[q]] < next) next = e.id[pos[q]];
-            }
-            if (next == INT_MAX) break;
-            list[na++] = 1 + next;
-            for (int q = 0; q <= f.count; ++q)
-              if (pos[q] < cp[q].n && cp[q].id[pos[q]] == next) ++pos[q];
-          }
-        }
+        for (int x = 0; x < ng; ++x) pos_of[grains_of[x]] = na, list[na++] = 1 + grains_of[x];
         // vals[q * n + a]: phase list[a] at cell q (0: the cell, 1 + q: face neighbour q).
         auto gather = [&](int q, const SweepWork::Derived& d, double* v) {
-          const CellPhases& e = cp[q];
-          int p = 0;
-          for (int a = 0; a < na; ++a) {
-            if (model::is_vapour(list[a])) {
-              v[a] = d.phi_v;
-              continue;
-            }
-            const int id = list[a] - 1;
-            while (p < e.n && e.id[p] < id) ++p;
-            v[a] = (p < e.n && e.id[p] == id) ? e.v[p] : 0.0;
+          for (int a = 0; a < na; ++a) v[a] = 0.0;
+          if (vapour) v[0] = d.phi_v;
+          const int* id = w->ids_at(ring_of[q]);
+          const PetscScalar* uq = u + cell_of[q] * dof;
+          for (int e = 0; e < d.n; ++e) {
+            const int a = pos_of[id[e]];
+            if (a >= 0) v[a] = uq[e];
           }
         };
+        // Unlists the grains when the cell is done (every return path below passes here).
+        struct Unlist {
+          std::vector<int>& pos;
+          const int* grains;
+          const int& n;
+          ~Unlist() {
+            for (int x = 0; x < n; ++x) pos[grains[x]] = -1;
+          }
+        } unlist{pos_of, grains_of.data(), ng};
         CellRates cr;
         cr.na = na;
         cr.list = list.data();
@@ -202,26 +213,75 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
             for (int a = 0; a < na; ++a) rate[a] *= inv_te;
             flops += na * (18.0 * f.count + 45.0) + 10.0;
             if (advect) {
-              // Grains' advection outside λ (model::advective_rates_supported).
+              // Grains' advection outside λ (model::advective_rates_supported). The listed
+              // grains' φ and h at the cells the upwind reconstructions read (the cell, ±1 and
+              // ±2 cells along each axis), gathered once: row t of qv/qh, t = 0 the cell,
+              // 1 + 4d + {0, 1, 2, 3} the cells at −1, −2, +1, +2 along d.
+              const PetscInt ijk[3] = {i, j, k};
+              auto row = [&](int t, PetscInt cell) {
+                double* qv = &adv_qv[static_cast<size_t>(t) * n];
+                double* qh = &adv_qh[static_cast<size_t>(t) * n];
+                for (int a = 0; a < na; ++a) qv[a] = 0.0, qh[a] = 0.0;
+                const PetscInt r = w->ring_index(cell);
+                const SweepWork::Derived& dd = w->ring[r];
+                model::Sums sm;
+                sm.s1 = dd.s1;
+                sm.s2 = dd.s2;
+                const int* id = w->ids_at(r);
+                for (int e = 0; e < dd.n; ++e) {
+                  const int a = pos_of[id[e]];
+                  if (a < 0) continue;
+                  const double v = u[cell * dof + e];
+                  qv[a] = v;
+                  qh[a] = model::h_from_sums(sm, v);
+                }
+              };
+              row(0, c);
+              for (int d = 0; d < g.dim; ++d) {
+                const PetscInt e = st.stride(d);
+                const int offs[4] = {-1, -2, 1, 2};
+                for (int o = 0; o < 4; ++o) {
+                  const PetscInt at = ijk[d] + offs[o];
+                  if (at >= 0 && at < g.N[d]) row(1 + 4 * d + o, c + offs[o] * e);
+                }
+              }
               int grains = 0;
               for (int a = 0; a < na; ++a) {
                 if (model::is_vapour(list[a])) continue;
-                const int gid = list[a] - 1;
                 // The grain's φ, and the solid moving with its grain: J = Σ h_g v_g (the
-                // excess form).
-                double div_h;
-                advective_divergence_pair(
-                    g, b, st, *adv, gid, [&](PetscInt cc) { return value_of(g, u + cc * dof, gid); },
-                    [&](PetscInt cc) {
-                      const SweepWork::Derived& dd = w->ring[w->ring_index(cc)];
-                      model::Sums sm;
-                      sm.s1 = dd.s1;
-                      sm.s2 = dd.s2;
-                      return model::h_from_sums(sm, value_of(g, u + cc * dof, gid));
-                    },
-                    i, j, k, &a_s[a], &div_h);
+                // excess form); advective_divergence_pair's arithmetic on the table.
+                const double* v = adv->v(list[a] - 1);
+                double d1 = 0, d2 = 0;
+                for (int d = 0; d < g.dim; ++d) {
+                  const double vf = v[d];
+                  if (vf == 0.0) continue;
+                  const int m1 = 1 + 4 * d, m2 = m1 + 1, p1 = m1 + 2, p2 = m1 + 3;
+                  auto qv = [&](int t) { return adv_qv[static_cast<size_t>(t) * n + a]; };
+                  auto qh = [&](int t) { return adv_qh[static_cast<size_t>(t) * n + a]; };
+                  for (int side = -1; side <= 1; side += 2) {
+                    const PetscInt nb_index = ijk[d] + side;
+                    if (nb_index < 0 || nb_index >= g.N[d]) continue;
+                    const int lo = side < 0 ? m1 : 0, hi = side < 0 ? 0 : p1;
+                    const PetscInt lo_idx = side < 0 ? ijk[d] - 1 : ijk[d];
+                    double f1, f2;
+                    if (vf > 0) {
+                      const bool has = lo_idx - 1 >= 0;
+                      const int uu = side < 0 ? m2 : m1;
+                      f1 = face_value(has ? qv(uu) : 0.0, qv(lo), qv(hi), has, adv->limiter);
+                      f2 = face_value(has ? qh(uu) : 0.0, qh(lo), qh(hi), has, adv->limiter);
+                    } else {
+                      const bool has = lo_idx + 2 < g.N[d];
+                      const int dd = side < 0 ? p1 : p2;
+                      f1 = face_value(has ? qv(dd) : 0.0, qv(hi), qv(lo), has, adv->limiter);
+                      f2 = face_value(has ? qh(dd) : 0.0, qh(hi), qh(lo), has, adv->limiter);
+                    }
+                    d1 += side * vf * f1;
+                    d2 += side * vf * f2;
+                  }
+                }
+                a_s[a] = d1 / g.dx;
                 ++grains;
-                dc -= div_h;
+                dc -= d2 / g.dx;
               }
               model::advective_rates_supported(sup.data(), list.data(), na, a_s.data(), m,
                                                adv_rate.data(), iscratch.data());

@@ -1,14 +1,14 @@
 // The DMDA and the field layout. Nobody else hard-codes a dof index.
 //
 // Per cell the state holds the phases present as up to N_max (value, grain id) pairs and the
-// solid amount c (docs/model.md §8, "Storage"): values φ_0..φ_{N_max−1} (dof 0..N_max−1),
+// solid amount c (docs/model.md §12, "Storage"): values φ_0..φ_{N_max−1} (dof 0..N_max−1),
 // then the ids packed three to a double (17 bits each, code = id + 1, 0 = empty entry), then c.
 // Entries in use come first, with ascending ids; an empty entry has value 0 and code 0. The
 // vapour φ_V = 1 − Σφ is derived. The paper's μ follows pointwise from c = h_S(φ) + χμ
 // (MODEL.md §2, parabolic ψ), see model.hpp: storing the conserved c keeps ∫c dV a linear
 // invariant of every Runge–Kutta / IMEX scheme, and the simplex projection never touches it.
 // The ids' rate is exactly 0 (TS never changes them: u + Δt·0 = u); only the step's list update
-// (the fused sweep, or stepper's pre-/post-step for the other TS types) rewrites them.
+// (the fused sweep, or the relist before each step of the other TS types) rewrites them.
 #pragma once
 #include <petscdmda.h>
 

@@ -1,8 +1,8 @@
 // One pass over the owned cells of a ghosted state, the engine of the right-hand side and of
 // the fused explicit step (docs/performance.md).
 //
-// Per cell the work follows the phases present: the active list (the grains stored at the cell
-// or a face neighbour, phases.hpp, and the vapour where any holds it), the forces in O(na) per face (model.hpp, listed_forces), λ, τ, the
+// Per cell the work follows the phases present: the active list (the grains with a positive
+// value at the cell or a face neighbour, phases.hpp, and the vapour where any holds it), the forces in O(na) per face (model.hpp, listed_forces), λ, τ, the
 // solid flux and the advection. A cell whose stencil holds the vapour only does nothing (all
 // its rates are exactly zero); one grain without vapour only diffuses μ. What neighbours need
 // of each other (φ_V, μ, M, the sums of h) lives in a ring of
@@ -41,6 +41,7 @@ class SweepWork {
   struct Derived {
     double phi_v = 0, mu = 0, mob = 0, hs = 0;
     double s1 = 0, s2 = 0;  // Σφ and Σ_{a<b} φ_aφ_b over all phases: h of any phase from them
+    int n = 0;              // entries in use (their ids: ids[ring slot * nmax + k])
   };
   // Sizes the ring for tiles of `rows` ghosted rows (3D: rows of y; 2D: the whole plane).
   void resize(const Grid& g, const Box& b, PetscInt rows);
@@ -49,6 +50,17 @@ class SweepWork {
   PetscInt plane_size = 1;    // cells of one ring plane: the tile's rows of a plane
   int outer = 1;  // the plane direction: y in 2D, z in 3D
   std::vector<Derived> ring;
+  std::vector<int> ids;  // the decoded ids of every ring cell: decoded once per fill, not per read
+  int nmax = 1;
+  const int* ids_at(PetscInt r) const { return &ids[static_cast<size_t>(r) * nmax]; }
+  // Grain `grain`'s value at ghosted cell c (its state uc), 0 where not stored.
+  double value(PetscInt c, const PetscScalar* uc, int grain) const {
+    const PetscInt r = ring_index(c);
+    const int* id = ids_at(r);
+    for (int k = 0, n = ring[r].n; k < n; ++k)
+      if (id[k] == grain) return uc[k];
+    return 0.0;
+  }
   // The ring slot of ghosted cell c within the stencil width of the plane being visited and of
   // the tile's rows (for_each_owned_cell sets them): a step or two of planes, no division.
   PetscInt ring_index(PetscInt c) const {

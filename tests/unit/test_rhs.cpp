@@ -148,7 +148,7 @@ static double vapour_of(const double* s, int K) {
   return 1.0 - sum;
 }
 
-TEST(Projection, OneNegativeSlotShiftsAllOthersEqually) {
+TEST(Projection, OneNegativeValueShiftsAllOthersEqually) {
   double a[3] = {-0.01, 0.6, 0.3};  // vapour 0.11
   EXPECT_NEAR(project_cell(a, 3), 0.01, 1e-16);
   const double th = 0.01 / 3;  // (0.6 + 0.3 + 0.11 − 1)/3
@@ -158,7 +158,7 @@ TEST(Projection, OneNegativeSlotShiftsAllOthersEqually) {
   EXPECT_NEAR(vapour_of(a, 3), 0.11 - th, 1e-15);  // the vapour pays its share, no more
 }
 
-TEST(Projection, TwoNegativeSlots) {
+TEST(Projection, TwoNegativeValues) {
   double a[4] = {-0.02, -0.01, 0.7, 0.2};  // vapour 0.13
   EXPECT_NEAR(project_cell(a, 4), 0.02, 1e-16);
   EXPECT_EQ(a[0], 0.0);
