@@ -164,21 +164,27 @@ void quiet_write(MPI_Comm comm, const std::string& target, const std::string& pa
 
 namespace h5 {
 
-hid_t create_file(MPI_Comm comm, const std::string& path) {
+namespace {
+
+// The file access list of comm: MPI-IO on several ranks, the default (POSIX) driver on one.
+bool file_access(MPI_Comm comm, Id* fapl) {
   int size = 1;
   MPI_Comm_size(comm, &size);
-  Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  if (!fapl.ok()) return -1;
-  if (size > 1 && H5Pset_fapl_mpio(fapl.get(), comm, MPI_INFO_NULL) < 0) return -1;
+  fapl->assign(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  return fapl->ok() && (size == 1 || H5Pset_fapl_mpio(fapl->get(), comm, MPI_INFO_NULL) >= 0);
+}
+
+}  // namespace
+
+hid_t create_file(MPI_Comm comm, const std::string& path) {
+  Id fapl;
+  if (!file_access(comm, &fapl)) return -1;
   return H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
 }
 
 hid_t open_file(MPI_Comm comm, const std::string& path) {
-  int size = 1;
-  MPI_Comm_size(comm, &size);
-  Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  if (!fapl.ok()) return -1;
-  if (size > 1 && H5Pset_fapl_mpio(fapl.get(), comm, MPI_INFO_NULL) < 0) return -1;
+  Id fapl;
+  if (!file_access(comm, &fapl)) return -1;
   return H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get());
 }
 
