@@ -68,12 +68,15 @@ PetscErrorCode reduce(MPI_Comm comm, const PairTable& local,
   PetscFunctionReturn(0);
 }
 
-// The cell's entries with a positive value (ascending ids), as read from the state.
-void positive_phases(const Grid& g, const PetscScalar* uc, CellPhases* ph) {
-  read_cell(g, uc, ph);
+// Ghosted cell c's entries with a positive value (ascending ids): the ids as the ring decoded
+// them (c within the stencil of the cell being visited), the values from the state u.
+void positive_phases(const SweepWork& w, PetscInt c, const PetscScalar* u, int dof, CellPhases* ph) {
+  const PetscInt r = w.ring_index(c);
+  const int* id = w.ids_at(r);
+  const PetscScalar* uc = u + c * dof;
   int n = 0;
-  for (int e = 0; e < ph->n; ++e)
-    if (ph->v[e] > 0) ph->id[n] = ph->id[e], ph->v[n++] = ph->v[e];
+  for (int e = 0; e < w.ring[r].n; ++e)
+    if (uc[e] > 0) ph->id[n] = id[e], ph->v[n++] = uc[e];
   ph->n = n;
 }
 
@@ -146,7 +149,7 @@ PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
   PairTable pairs;
   CellPhases ph;
   PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
-    positive_phases(g, u + c * dof, &ph);
+    positive_phases(*w, c, u, dof, &ph);
     if (ph.n == 0) return;  // vapour only
     const SweepWork::Derived& dc = w->at(c);
     const PetscInt ijk[3] = {i, j, k};
@@ -228,7 +231,7 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
   CellPhases ph, nb;
   PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
     const PetscScalar* uc = u + c * dof;
-    positive_phases(g, uc, &ph);
+    positive_phases(*w, c, u, dof, &ph);
     if (ph.n == 0) return;  // vapour only
     const SweepWork::Derived& dc = w->at(c);
     bool rate_known = false;
@@ -245,7 +248,7 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
         for (int e = 0; e < ph.n; ++e) active[na++] = ph.id[e];
         for (int q = 0; q < f.count; ++q) {
           vapour = vapour || w->at(f.idx[q]).phi_v > 0;
-          positive_phases(g, u + f.idx[q] * dof, &nb);
+          positive_phases(*w, f.idx[q], u, dof, &nb);
           for (int e = 0; e < nb.n; ++e) active[na++] = nb.id[e];
         }
         std::sort(active, active + na);
