@@ -12,6 +12,35 @@ Limiter parse_limiter(const std::string& s) {
   throw InputError("option -advection: unknown value '" + s + "' (allowed: upwind|minmod|vanleer|mc)");
 }
 
+void face_values(const double* uu, const double* u, const double* d, int n, Limiter l, double* f) {
+  switch (l) {
+    case Limiter::Upwind:
+      for (int i = 0; i < n; ++i) f[i] = u[i];
+      break;
+    case Limiter::Minmod:
+      for (int i = 0; i < n; ++i) {
+        const double a = u[i] - uu[i], b = d[i] - u[i];
+        const double s = a > 0 ? std::min(a, b) : std::max(a, b);
+        f[i] = u[i] + 0.5 * (a * b <= 0 ? 0.0 : s);
+      }
+      break;
+    case Limiter::MC:
+      for (int i = 0; i < n; ++i) {
+        const double a = u[i] - uu[i], b = d[i] - u[i], m = 0.5 * (a + b);
+        const double s = a > 0 ? std::min(std::min(2 * a, 2 * b), m) : std::max(std::max(2 * a, 2 * b), m);
+        f[i] = u[i] + 0.5 * (a * b <= 0 ? 0.0 : s);
+      }
+      break;
+    case Limiter::VanLeer:
+      for (int i = 0; i < n; ++i) {
+        const double a = u[i] - uu[i], b = d[i] - u[i];
+        const double s = 2.0 * a * b / (a + b);  // computed everywhere, used where a·b > 0
+        f[i] = u[i] + 0.5 * (a * b <= 0 ? 0.0 : s);
+      }
+      break;
+  }
+}
+
 double advective_divergence(const Grid& g, const Box& b, const Stencil& st,
                             const AdvectionField& a, int grain, const double* q, int stride,
                             PetscInt i, PetscInt j, PetscInt k) {

@@ -23,6 +23,7 @@ void SweepWork::resize(const Grid& g, const Box& b, PetscInt rows) {
   if (ring.size() < n) ring.assign(n, Derived{});
   nmax = g.nmax;
   if (ids.size() < n * nmax) ids.assign(n * nmax, 0);
+  if (hv.size() < n * nmax) hv.assign(n * nmax, 0.0);
   plane_base.resize(b.gm[outer]);
   for (PetscInt p = 0; p < b.gm[outer]; ++p) plane_base[p] = (p % planes) * plane_size;
 }
@@ -36,7 +37,8 @@ PetscInt sweep_tile_rows(const Grid& g, const Box& b) {
   return std::max<PetscInt>(rows, 8 + 2 * sw);
 }
 
-void derive_cell(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d) {
+void derive_cell(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d,
+                 double* h) {
   // The stored values in entry order (empty entries are 0 and add nothing): their sum (the
   // vapour) and Σφ², then h_S, M from the sums.
   const int nmax = g.nmax;
@@ -55,8 +57,13 @@ void derive_cell(const Grid& g, const ModelParams& m, const PetscScalar* uc, Swe
   double hs = 0, sg = 0, sgq = 0;
   for (int k = 0; k < nmax; ++k) {
     const double v = uc[k];
-    if (!(v > 0)) continue;  // a zero phase adds exactly nothing
-    hs += model::h_from_sums(sm, v);
+    if (!(v > 0)) {  // a zero phase adds exactly nothing
+      if (h) h[k] = 0.0;
+      continue;
+    }
+    const double hk = model::h_from_sums(sm, v);
+    if (h) h[k] = hk;
+    hs += hk;
     sg += v;
     sgq += v * v;
   }
@@ -76,7 +83,7 @@ void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const P
   for (PetscInt off = 0; off < ps; ++off) {
     const PetscScalar* uc = u + (first + off) * dof;
     SweepWork::Derived& d = w->ring[base + off];
-    derive_cell(g, m, uc, &d);
+    derive_cell(g, m, uc, &d, &w->hv[static_cast<size_t>(base + off) * w->nmax]);
     d.n = read_ids(g, uc, &w->ids[static_cast<size_t>(base + off) * w->nmax]);
   }
 }
@@ -109,13 +116,18 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
   // The active list holds at most the vapour and the grains stored in 7 cells.
   const int n = 1 + 7 * g.nmax;
   std::vector<int> list(n);
-  // Values of the listed phases at the cell and its (up to 6) face neighbours, the forces.
-  std::vector<double> vals(7 * static_cast<size_t>(n)), grad(n), force(n), chem(n), rate(n), a_s(n),
+  // The forces and rates of the listed phases.
+  std::vector<double> grad(n), force(n), chem(n), rate(n), a_s(n),
       scratch(4 * static_cast<size_t>(n)), sup(n), adv_rate(n);
   std::vector<int> iscratch(2 * static_cast<size_t>(n));
-  // The advection's table (13 cells × the listed phases); each listed grain's place in the list
-  // (−1: not listed, set per cell and reset after it) and the cell's grains.
-  std::vector<double> adv_qv(advect ? 13 * static_cast<size_t>(n) : 0), adv_qh(adv_qv.size());
+  // The listed phases' φ (and, advecting, h) at 13 cells (the cell, ±1, ±2 along each axis);
+  // each listed grain's place in the list (−1: not listed, set per cell and reset after it) and
+  // the cell's grains.
+  std::vector<double> tab_v(13 * static_cast<size_t>(n)), tab_h(advect ? tab_v.size() : 0);
+  // The face reconstructions of one cell: ≤ 2·dim faces of each listed phase, φ and h each.
+  const size_t faces = advect ? 6 * static_cast<size_t>(n) : 0;
+  std::vector<double> adv_w(faces), adv_uu(2 * faces), adv_u(2 * faces), adv_d(2 * faces), adv_f(2 * faces);
+  std::vector<int> adv_first(n + 1);
   std::vector<int> pos_of(static_cast<size_t>(g.n_grains), -1), grains_of(7 * static_cast<size_t>(g.nmax));
   double flops = 0;
   PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
@@ -130,6 +142,37 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
             rn[q] = w->plane_base[w->cur_plane + (delta > 0 ? 1 : -1)] + in_plane;
           else
             rn[q] = r0 + delta;
+        }
+        // Shortcuts before any list: no cell of the stencil stores a grain (vapour only), or
+        // all store the same one grain alone (bulk: φ = 1 throughout, only μ diffuses).
+        {
+          const SweepWork::Derived& d0 = w->ring[r0];
+          bool empty = d0.n == 0, bulk = d0.n == 1 && d0.phi_v == 0;
+          const int id0 = w->ids_at(r0)[0];
+          for (int q = 0; q < f.count && (empty || bulk); ++q) {
+            const SweepWork::Derived& dq = w->ring[rn[q]];
+            empty = empty && dq.n == 0;
+            bulk = bulk && dq.n == 1 && dq.phi_v == 0 && w->ids_at(rn[q])[0] == id0;
+          }
+          if (empty || bulk) {
+            CellRates cr;
+            cr.kind = empty ? CellKind::Vapour : CellKind::Bulk;
+            if (bulk && diffusion) {
+              double dc = 0;
+              for (int q = 0; q < f.count; ++q) {
+                const SweepWork::Derived& dn = w->ring[rn[q]];
+                dc += 0.5 * (d0.mob + dn.mob) * (dn.mu - d0.mu);
+              }
+              cr.dc = dc * inv_dx2;
+              flops += 4.0 * f.count + 1;
+            }
+            if (x.nan_cell && i == x.nan_ijk[0] && j == x.nan_ijk[1] && k == x.nan_ijk[2]) {
+              cr.dc = NAN;
+              cr.kind = CellKind::Bulk;
+            }
+            emit(b.oindex(i, j, k), c, cr);
+            return;
+          }
         }
         // The active list: the vapour where any of the 7 cells holds it, then the union of the
         // grains with a positive value there (ascending phase index 1 + id); pos_of[id] is a
@@ -151,17 +194,6 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
           for (int y = x; y > 0 && grains_of[y - 1] > grains_of[y]; --y) std::swap(grains_of[y - 1], grains_of[y]);
         if (vapour) list[na++] = model::kVapour;
         for (int x = 0; x < ng; ++x) pos_of[grains_of[x]] = na, list[na++] = 1 + grains_of[x];
-        // vals[q * n + a]: phase list[a] at cell q (0: the cell, 1 + q: face neighbour q).
-        auto gather = [&](int q, const SweepWork::Derived& d, double* v) {
-          for (int a = 0; a < na; ++a) v[a] = 0.0;
-          if (vapour) v[0] = d.phi_v;
-          const int* id = w->ids_at(ring_of[q]);
-          const PetscScalar* uq = u + cell_of[q] * dof;
-          for (int e = 0; e < d.n; ++e) {
-            const int a = pos_of[id[e]];
-            if (a >= 0) v[a] = uq[e];
-          }
-        };
         // Unlists the grains when the cell is done (every return path below passes here).
         struct Unlist {
           std::vector<int>& pos;
@@ -174,10 +206,9 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
         CellRates cr;
         cr.na = na;
         cr.list = list.data();
-        cr.vals = vals.data();
+        cr.vals = tab_v.data();
         cr.rate = rate.data();
         const SweepWork::Derived& d0 = w->ring[r0];
-        gather(0, d0, vals.data());
         if (na == 0 || (na == 1 && model::is_vapour(list[0]))) {
           // Vapour only: M = 0 and h = 0 throughout the stencil, every rate is exactly zero.
           cr.kind = CellKind::Vapour;
@@ -197,90 +228,118 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
             cr.kind = CellKind::Bulk;
           } else {
             cr.kind = CellKind::Interface;
+            // Row t of the table: the listed phases at the cell (t = 0) and at the cells ±1, ±2
+            // along each axis (t = 1 + 4d + {0, 1, 2, 3} for −1, −2, +1, +2), each gathered
+            // once: φ in tab_v (the vapour's too), h in tab_h for the advection. The cell and
+            // its face neighbours feed the forces, all 13 the upwind reconstructions. Ring
+            // slots: along the plane direction the same spot of the planes ±1, ±2 (filled for
+            // the stencil width), else offsets within the plane.
+            const PetscInt ijk[3] = {i, j, k};
+            PetscInt ring_at[13], cell_at[13];
+            ring_at[0] = r0, cell_at[0] = c;
+            for (int d = 0; d < g.dim; ++d) {
+              const int offs[4] = {-1, -2, 1, 2};
+              for (int o = 0; o < 4; ++o) {
+                const PetscInt at = ijk[d] + offs[o];
+                if (at < 0 || at >= g.N[d]) continue;
+                ring_at[1 + 4 * d + o] = d == od ? w->plane_base[w->cur_plane + offs[o]] + in_plane
+                                                 : r0 + offs[o] * st.stride(d);
+                cell_at[1 + 4 * d + o] = c + offs[o] * st.stride(d);
+              }
+            }
+            auto row = [&](int t) {
+              double* qv = &tab_v[static_cast<size_t>(t) * n];
+              const PetscInt r = ring_at[t];
+              const SweepWork::Derived& dd = w->ring[r];
+              for (int a = 0; a < na; ++a) qv[a] = 0.0;
+              if (vapour) qv[0] = dd.phi_v;
+              const int* id = w->ids_at(r);
+              const PetscScalar* uq = u + cell_at[t] * dof;
+              if (!advect) {
+                for (int e = 0; e < dd.n; ++e) {
+                  const int a = pos_of[id[e]];
+                  if (a >= 0) qv[a] = uq[e];
+                }
+                return;
+              }
+              double* qh = &tab_h[static_cast<size_t>(t) * n];
+              for (int a = 0; a < na; ++a) qh[a] = 0.0;
+              const double* hv = w->h_at(r);
+              for (int e = 0; e < dd.n; ++e) {
+                const int a = pos_of[id[e]];
+                if (a < 0) continue;
+                qv[a] = uq[e];
+                qh[a] = hv[e];
+              }
+            };
+            row(0);
             const double* pn[6];
             for (int q = 0; q < f.count; ++q) {
-              double* v = &vals[static_cast<size_t>(q + 1) * n];
-              gather(q + 1, w->ring[rn[q]], v);
-              pn[q] = v;
+              const int t = 1 + 4 * f.dir[q] + (f.idx[q] > c ? 2 : 0);
+              row(t);
+              pn[q] = &tab_v[static_cast<size_t>(t) * n];
             }
-            model::listed_forces(vals.data(), pn, f.count, list.data(), na, d0.mu, inv_dx, m,
+            model::listed_forces(tab_v.data(), pn, f.count, list.data(), na, d0.mu, inv_dx, m,
                                  grad.data(), force.data(), chem.data());
-            model::listed_support(vals.data(), pn, f.count, na, sup.data());
-            model::listed_rates_supported(vals.data(), sup.data(), list.data(), na, force.data(),
+            model::listed_support(tab_v.data(), pn, f.count, na, sup.data());
+            model::listed_rates_supported(tab_v.data(), sup.data(), list.data(), na, force.data(),
                                           chem.data(), m, rate.data(), scratch.data(),
                                           iscratch.data());
-            const double inv_te = 1.0 / (model::tau_listed(vals.data(), list.data(), na, m) * m.eps);
+            const double inv_te = 1.0 / (model::tau_listed(tab_v.data(), list.data(), na, m) * m.eps);
             for (int a = 0; a < na; ++a) rate[a] *= inv_te;
             flops += na * (18.0 * f.count + 45.0) + 10.0;
             if (advect) {
-              // Grains' advection outside λ (model::advective_rates_supported). The listed
-              // grains' φ and h at the cells the upwind reconstructions read (the cell, ±1 and
-              // ±2 cells along each axis), gathered once: row t of qv/qh, t = 0 the cell,
-              // 1 + 4d + {0, 1, 2, 3} the cells at −1, −2, +1, +2 along d.
-              const PetscInt ijk[3] = {i, j, k};
-              auto row = [&](int t, PetscInt cell) {
-                double* qv = &adv_qv[static_cast<size_t>(t) * n];
-                double* qh = &adv_qh[static_cast<size_t>(t) * n];
-                for (int a = 0; a < na; ++a) qv[a] = 0.0, qh[a] = 0.0;
-                const PetscInt r = w->ring_index(cell);
-                const SweepWork::Derived& dd = w->ring[r];
-                model::Sums sm;
-                sm.s1 = dd.s1;
-                sm.s2 = dd.s2;
-                const int* id = w->ids_at(r);
-                for (int e = 0; e < dd.n; ++e) {
-                  const int a = pos_of[id[e]];
-                  if (a < 0) continue;
-                  const double v = u[cell * dof + e];
-                  qv[a] = v;
-                  qh[a] = model::h_from_sums(sm, v);
+              // Grains' advection outside λ (model::advective_rates_supported): the rows ±2.
+              for (int d = 0; d < g.dim; ++d)
+                for (int o = 1; o < 4; o += 2) {
+                  const PetscInt at = ijk[d] + (o == 1 ? -2 : 2);
+                  if (at >= 0 && at < g.N[d]) row(1 + 4 * d + o);
                 }
-              };
-              row(0, c);
-              for (int d = 0; d < g.dim; ++d) {
-                const PetscInt e = st.stride(d);
-                const int offs[4] = {-1, -2, 1, 2};
-                for (int o = 0; o < 4; ++o) {
-                  const PetscInt at = ijk[d] + offs[o];
-                  if (at >= 0 && at < g.N[d]) row(1 + 4 * d + o, c + offs[o] * e);
-                }
-              }
-              int grains = 0;
+              // Every face reconstruction of every listed grain (its φ and its h at 2·dim
+              // faces) gathered into rows of one table, evaluated in one branch-free pass
+              // (face_values), then summed per grain in advective_divergence_pair's order.
+              int ni = 0, grains = 0;
               for (int a = 0; a < na; ++a) {
+                adv_first[a] = ni;
                 if (model::is_vapour(list[a])) continue;
-                // The grain's φ, and the solid moving with its grain: J = Σ h_g v_g (the
-                // excess form); advective_divergence_pair's arithmetic on the table.
                 const double* v = adv->v(list[a] - 1);
-                double d1 = 0, d2 = 0;
+                ++grains;
                 for (int d = 0; d < g.dim; ++d) {
                   const double vf = v[d];
                   if (vf == 0.0) continue;
                   const int m1 = 1 + 4 * d, m2 = m1 + 1, p1 = m1 + 2, p2 = m1 + 3;
-                  auto qv = [&](int t) { return adv_qv[static_cast<size_t>(t) * n + a]; };
-                  auto qh = [&](int t) { return adv_qh[static_cast<size_t>(t) * n + a]; };
                   for (int side = -1; side <= 1; side += 2) {
                     const PetscInt nb_index = ijk[d] + side;
                     if (nb_index < 0 || nb_index >= g.N[d]) continue;
                     const int lo = side < 0 ? m1 : 0, hi = side < 0 ? 0 : p1;
                     const PetscInt lo_idx = side < 0 ? ijk[d] - 1 : ijk[d];
-                    double f1, f2;
+                    // Upwind cell, its upstream neighbour (the upwind cell itself where that
+                    // is outside the domain: first order) and the downwind cell.
+                    int tu, tuu, td;
                     if (vf > 0) {
-                      const bool has = lo_idx - 1 >= 0;
-                      const int uu = side < 0 ? m2 : m1;
-                      f1 = face_value(has ? qv(uu) : 0.0, qv(lo), qv(hi), has, adv->limiter);
-                      f2 = face_value(has ? qh(uu) : 0.0, qh(lo), qh(hi), has, adv->limiter);
+                      tu = lo, td = hi, tuu = lo_idx - 1 >= 0 ? (side < 0 ? m2 : m1) : lo;
                     } else {
-                      const bool has = lo_idx + 2 < g.N[d];
-                      const int dd = side < 0 ? p1 : p2;
-                      f1 = face_value(has ? qv(dd) : 0.0, qv(hi), qv(lo), has, adv->limiter);
-                      f2 = face_value(has ? qh(dd) : 0.0, qh(hi), qh(lo), has, adv->limiter);
+                      tu = hi, td = lo, tuu = lo_idx + 2 < g.N[d] ? (side < 0 ? p1 : p2) : hi;
                     }
-                    d1 += side * vf * f1;
-                    d2 += side * vf * f2;
+                    const size_t su = static_cast<size_t>(tu) * n + a, suu = static_cast<size_t>(tuu) * n + a,
+                                 sd = static_cast<size_t>(td) * n + a;
+                    adv_w[ni] = side * vf;
+                    adv_uu[2 * ni] = tab_v[suu], adv_u[2 * ni] = tab_v[su], adv_d[2 * ni] = tab_v[sd];
+                    adv_uu[2 * ni + 1] = tab_h[suu], adv_u[2 * ni + 1] = tab_h[su], adv_d[2 * ni + 1] = tab_h[sd];
+                    ++ni;
                   }
                 }
+              }
+              adv_first[na] = ni;
+              face_values(adv_uu.data(), adv_u.data(), adv_d.data(), 2 * ni, adv->limiter, adv_f.data());
+              for (int a = 0; a < na; ++a) {
+                if (model::is_vapour(list[a])) continue;
+                double d1 = 0, d2 = 0;
+                for (int t = adv_first[a]; t < adv_first[a + 1]; ++t) {
+                  d1 += adv_w[t] * adv_f[2 * t];
+                  d2 += adv_w[t] * adv_f[2 * t + 1];
+                }
                 a_s[a] = d1 / g.dx;
-                ++grains;
                 dc -= d2 / g.dx;
               }
               model::advective_rates_supported(sup.data(), list.data(), na, a_s.data(), m,

@@ -33,6 +33,12 @@ inline double face_value(double uu, double u, double d, bool has_uu, Limiter l) 
   return u + 0.5 * limited_slope(u - uu, d - u, l);
 }
 
+// face_value of n reconstructions at once, the upstream cell present (where it is missing the
+// caller passes uu = u: a zero backward difference gives the first-order value, as
+// face_value's has_uu = false does). Equal to face_value element by element; written without
+// branches so that the loop vectorises (the sweep's advection: 12 faces per grain and cell).
+void face_values(const double* uu, const double* u, const double* d, int n, Limiter l, double* f);
+
 // Grain velocities as the RHS sees them: per grain id (the stored ids name the grain of every
 // phase, so no owner lookup). Empty (`active == false`) in the DO model.
 struct AdvectionField {

@@ -53,6 +53,10 @@ class SweepWork {
   std::vector<int> ids;  // the decoded ids of every ring cell: decoded once per fill, not per read
   int nmax = 1;
   const int* ids_at(PetscInt r) const { return &ids[static_cast<size_t>(r) * nmax]; }
+  // h of every stored entry of every ring cell (0 where its value is not positive): what the
+  // advection reads at 13 cells per interface cell, computed once per fill.
+  std::vector<double> hv;
+  const double* h_at(PetscInt r) const { return &hv[static_cast<size_t>(r) * nmax]; }
   // Grain `grain`'s value at ghosted cell c (its state uc), 0 where not stored.
   double value(PetscInt c, const PetscScalar* uc, int grain) const {
     const PetscInt r = ring_index(c);
@@ -89,7 +93,9 @@ struct RingView {
 };
 
 // Derived values of one cell from its stored values and c (what the ring holds per cell).
-void derive_cell(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d);
+// With `h`, the h of each stored entry as well (nmax values; 0 where the value is not positive).
+void derive_cell(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d,
+                 double* h = nullptr);
 
 // Derived values of every ghosted cell of plane p of the ghosted state u into the ring.
 void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const PetscScalar* u,

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <vector>
 
 #include "pfsinter/advection.hpp"
 #include "pfsinter/model.hpp"
@@ -30,6 +31,32 @@ TEST(Advection, LimitedSlopes) {
   for (Limiter l : {Limiter::Minmod, Limiter::VanLeer, Limiter::MC})
     EXPECT_NEAR(face_value(1.0, 2.0, 3.0, true, l), 2.5, 1e-15);
   EXPECT_EQ(face_value(0.0, 2.0, 3.0, false, Limiter::VanLeer), 2.0);
+}
+
+// The sweep's batched reconstruction equals face_value element by element, to round-off (the
+// compiler may contract differently in the vectorised loop), extrema, plateaus, zero and
+// negative differences included; a missing upstream cell passed as uu = u gives first order.
+TEST(Advection, BatchedFaceValuesEqualFaceValue) {
+  const int n = 400;
+  std::vector<double> uu(n), u(n), d(n), f(n);
+  unsigned s = 7;
+  auto rnd = [&] { s = s * 1103515245u + 12345u; return ((s >> 8) % 1000) / 1000.0; };
+  for (int i = 0; i < n; ++i) {
+    uu[i] = rnd(), u[i] = rnd(), d[i] = rnd();
+    if (i % 7 == 0) d[i] = u[i];                    // a plateau downwind
+    if (i % 13 == 0) d[i] = 2 * u[i] - uu[i];       // a linear profile: a = b
+    if (i % 17 == 0) uu[i] = u[i] + (u[i] - d[i]);  // a = −b: van Leer's a + b = 0
+    if (i % 11 == 0) uu[i] = u[i];                  // a missing upstream cell (first order)
+  }
+  for (Limiter l : {Limiter::Upwind, Limiter::Minmod, Limiter::VanLeer, Limiter::MC}) {
+    face_values(uu.data(), u.data(), d.data(), n, l, f.data());
+    for (int i = 0; i < n; ++i) {
+      const double want = face_value(uu[i], u[i], d[i], true, l);
+      ASSERT_TRUE(std::isfinite(f[i])) << i;
+      EXPECT_NEAR(f[i], want, 1e-15) << i;
+      if (i % 11 == 0) EXPECT_EQ(f[i], face_value(0.0, u[i], d[i], false, l));
+    }
+  }
 }
 
 namespace {
