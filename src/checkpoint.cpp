@@ -102,14 +102,15 @@ bool may_change_on_restart(const std::string& name) {
   return false;
 }
 
-// A setting as a person reads it: numbers (stored with 17 digits) in the shortest form.
-std::string shown(const std::string& v) {
+// A setting as a person reads it: numbers (stored with 17 digits) in the shortest form, or
+// with all 17 where the short form would not show a difference (32/12 against 2.66667).
+std::string shown(const std::string& v, bool all_digits = false) {
   if (v.empty()) return "\"\"";
   char* end = nullptr;
   const double x = std::strtod(v.c_str(), &end);
   if (end == v.c_str() || *end != '\0') return v;
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%g", x);
+  std::snprintf(buf, sizeof buf, all_digits ? "%.17g" : "%g", x);
   return buf;
 }
 
@@ -126,11 +127,13 @@ void check_settings(std::istream& in, const std::string& file, const Stepper& s)
       throw InputError("checkpoint " + file + ": settings record " + std::to_string(i) + " is truncated");
     if (may_change_on_restart(name)) continue;
     for (const auto& [now_name, now_value] : s.settings)
-      if (now_name == name && now_value != value)
+      if (now_name == name && now_value != value) {
+        const bool all = shown(value) == shown(now_value);
         throw InputError("option -restart: the checkpoint was written with -" + name + " " +
-                         shown(value) + ", this run has -" + name + " " + shown(now_value) +
+                         shown(value, all) + ", this run has -" + name + " " + shown(now_value, all) +
                          "; a restart keeps the physics (it may change -ts_max_time, "
                          "-ts_max_steps and the output, series, monitor and checkpoint intervals)");
+      }
   }
 }
 

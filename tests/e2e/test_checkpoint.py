@@ -140,6 +140,15 @@ for extra, word in bad:
     expect(q.returncode == 1 and len(err) == 1 and "-restart" in err[0] and word in err[0],
            f"{' '.join(map(str, extra))}: exit {q.returncode}, {err}")
 
+# A value that differs beyond the short form's digits (as 32/12 against 2.66667 did): the two
+# values shown must differ, or the line would read "written with X, this run has X".
+q = common.run(exe, opts + ["-restart", b, "-gamma_s", "2.000000000001", "-output", f"{scratch}/bad_close"],
+               None, check=False)
+err = [ln for ln in q.stderr.splitlines() if ln.strip()]
+shown = [w for w in (err[0].replace(",", " ").replace(";", " ").split() if err else []) if w[:1].isdigit()]
+expect(q.returncode == 1 and len(err) == 1 and len(shown) >= 2 and shown[0] != shown[1],
+       f"a refusal shows values that differ: {err}")
+
 # A longer end time and other output intervals are safe: the run continues.
 longer = f"{scratch}/longer"
 shutil.rmtree(longer, ignore_errors=True)
