@@ -411,7 +411,7 @@ PetscErrorCode checkpoint_read_impl(const std::string& dir_in, Stepper* s, Vec U
   s->motion_report.limit_factor = read_num(in, meta_file, mr);
   for (int d = 0; d < 3; ++d) s->motion_report.rrmse[d] = read_num(in, meta_file, mr);
   if (!in) throw InputError("checkpoint " + meta_file + ": malformed counters");
-  if (s->motion) PetscCall(s->motion->load_state(in, meta_file, g));
+  if (s->motion) PetscCall(s->motion->load_state(in, meta_file));
   s->output->load_state(in, meta_file);
   if (!std::ifstream(state_file)) throw InputError("option -restart: cannot read " + state_file);
   PetscCall(read_state(g, U, state_file));

@@ -103,7 +103,7 @@ std::string step_name(PetscInt step) {
 
 }  // namespace
 
-void Output::open(MPI_Comm comm, const std::string& dir, const Grid& /*g*/, OutputMode mode) {
+void Output::open(MPI_Comm comm, const std::string& dir, OutputMode mode) {
   comm_ = comm;
   MPI_Comm_rank(comm, &rank_);
   dir_ = dir;

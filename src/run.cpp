@@ -101,7 +101,7 @@ PetscErrorCode simulate(int* exit_code) {
   check_unused_options();
 
   Output out;
-  out.open(comm, p.run.output, grid,
+  out.open(comm, p.run.output,
            !p.run.restart.empty() ? OutputMode::Continue
            : p.run.output_clear   ? OutputMode::Clear
                                   : OutputMode::New);

@@ -78,7 +78,7 @@ std::string GrainMotion::save_state() const {
   return o.str();
 }
 
-PetscErrorCode GrainMotion::load_state(std::istream& in, const std::string& file, const Grid& /*g*/) {
+PetscErrorCode GrainMotion::load_state(std::istream& in, const std::string& file) {
   PetscFunctionBeginUser;
   std::string key;
   size_t n = 0;

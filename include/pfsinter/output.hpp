@@ -136,7 +136,7 @@ class Output {
  public:
   // Creates the directory (throws InputError when it cannot be created or written, or when
   // it holds an earlier run's files and mode is New).
-  void open(MPI_Comm comm, const std::string& dir, const Grid& g, OutputMode mode);
+  void open(MPI_Comm comm, const std::string& dir, OutputMode mode);
   bool enabled() const { return !dir_.empty(); }
   const std::string& dir() const { return dir_; }
 

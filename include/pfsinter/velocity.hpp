@@ -74,7 +74,7 @@ class GrainMotion {
   // What a restart needs: per grain mass, component, barycentre, velocity, accumulated
   // displacement.
   std::string save_state() const;
-  PetscErrorCode load_state(std::istream& in, const std::string& file, const Grid& g);
+  PetscErrorCode load_state(std::istream& in, const std::string& file);
 
   const GrainTable& table() const { return table_; }
   const AdvectionField& field() const { return field_; }
