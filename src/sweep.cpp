@@ -37,13 +37,15 @@ PetscInt sweep_tile_rows(const Grid& g, const Box& b) {
   return std::max<PetscInt>(rows, 8 + 2 * sw);
 }
 
-void derive_cell(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d,
-                 double* h) {
-  // The stored values in entry order (empty entries are 0 and add nothing): their sum (the
-  // vapour) and Σφ², then h_S, M from the sums.
-  const int nmax = g.nmax;
+namespace {
+// derive_cell over the first `count` entries: the entries beyond the ones in use are 0 (write_cell)
+// and add exactly nothing to any sum, so a fill that has read the cell's ids passes their
+// count (a vapour cell then costs no loop at all).
+inline void derive_entries(const Grid& g, const ModelParams& m, const PetscScalar* uc, int count,
+                           SweepWork::Derived* d, double* h) {
+  // The stored values in entry order: their sum (the vapour) and Σφ², then h_S, M from the sums.
   double ss = 0, sq = 0;
-  for (int k = 0; k < nmax; ++k) {
+  for (int k = 0; k < count; ++k) {
     const double q = uc[k];
     ss += q;
     sq += q * q;
@@ -55,7 +57,7 @@ void derive_cell(const Grid& g, const ModelParams& m, const PetscScalar* uc, Swe
   sm.s1 = s1;
   sm.s2 = 0.5 * (s1 * s1 - (sq + pv * pv));
   double hs = 0, sg = 0, sgq = 0;
-  for (int k = 0; k < nmax; ++k) {
+  for (int k = 0; k < count; ++k) {
     const double v = uc[k];
     if (!(v > 0)) {  // a zero phase adds exactly nothing
       if (h) h[k] = 0.0;
@@ -74,6 +76,12 @@ void derive_cell(const Grid& g, const ModelParams& m, const PetscScalar* uc, Swe
   d->mu = model::mu_from_c(m, uc[g.conc()], hs);
   d->mob = model::mobility_from_sums(m, pv, sg, sgq, hs);
 }
+}  // namespace
+
+void derive_cell(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d,
+                 double* h) {
+  derive_entries(g, m, uc, g.nmax, d, h);
+}
 
 void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const PetscScalar* u,
                       SweepWork* w, PetscInt p) {
@@ -83,8 +91,8 @@ void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const P
   for (PetscInt off = 0; off < ps; ++off) {
     const PetscScalar* uc = u + (first + off) * dof;
     SweepWork::Derived& d = w->ring[base + off];
-    derive_cell(g, m, uc, &d, &w->hv[static_cast<size_t>(base + off) * w->nmax]);
     d.n = read_ids(g, uc, &w->ids[static_cast<size_t>(base + off) * w->nmax]);
+    derive_entries(g, m, uc, d.n, &d, &w->hv[static_cast<size_t>(base + off) * w->nmax]);
   }
 }
 

@@ -53,7 +53,7 @@ class SweepWork {
   std::vector<int> ids;  // the decoded ids of every ring cell: decoded once per fill, not per read
   int nmax = 1;
   const int* ids_at(PetscInt r) const { return &ids[static_cast<size_t>(r) * nmax]; }
-  // h of every stored entry of every ring cell (0 where its value is not positive): what the
+  // h of the entries in use of every ring cell (0 where the value is not positive): what the
   // advection reads at 13 cells per interface cell, computed once per fill.
   std::vector<double> hv;
   const double* h_at(PetscInt r) const { return &hv[static_cast<size_t>(r) * nmax]; }
