@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "pfsinter/compensated_sum.hpp"
 #include "pfsinter/model.hpp"
 #include "pfsinter/phases.hpp"
 
@@ -62,8 +63,9 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
   PetscCall(VecGetArrayRead(Uloc, &u));
   const size_t N = static_cast<size_t>(g.n_grains);
   const int dof = g.dof();
-  // Local sums: [c, h_S, h_S μ, then per grain mass, mx, my, mz, then Σ minor φ, Σφ_grains].
-  const size_t kMinor = 3 + 4 * N;
+  // Local sums: [h_S μ, then per grain mass, mx, my, mz, then Σ minor φ, Σφ_grains] (c and
+  // h_S in compensated sums below).
+  const size_t kMinor = 1 + 4 * N;
   std::vector<double> loc(kMinor + 2, 0.0), glob(kMinor + 2);
   int phases_max = 0;
   // Per axis, the largest h_S over the other axes (the box of the density).
@@ -73,15 +75,18 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
   // One pass with the energies: the ring's h_S and μ, the grains present from the state.
   double energies[2];
   CellPhases ph;
+  // ∫c and ∫h_S compensated (compensated_sum.hpp): the mass drift and the density must not
+  // depend on the order of the cells (the number of ranks) beyond an ulp.
+  CompensatedSum c_sum, hs_sum;
   PetscCall(ring_energies(g, m, u, b, &w->sweep, &energies[0], &energies[1],
                           [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
     const SweepWork::Derived& dc = sw.at(c);
     const double hs = dc.hs;
-    loc[0] += u[c * dof + g.conc()];
+    c_sum.add(u[c * dof + g.conc()]);
     const PetscInt ijk[3] = {i, j, k};
     for (int d = 0; d < g.dim; ++d) prof[d][ijk[d]] = std::max(prof[d][ijk[d]], hs);
-    loc[1] += hs;
-    loc[2] += hs * dc.mu;
+    hs_sum.add(hs);
+    loc[0] += hs * dc.mu;
     const double x[3] = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
     read_cell(g, u + c * dof, &ph);
     int n = 0;
@@ -90,8 +95,8 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
       const double p = ph.v[e];
       if (!(p > 0)) continue;  // present: φ > 0
       const size_t gr = static_cast<size_t>(ph.id[e]);
-      loc[3 + 4 * gr] += p;
-      for (int d = 0; d < 3; ++d) loc[4 + 4 * gr + d] += p * x[d];
+      loc[1 + 4 * gr] += p;
+      for (int d = 0; d < 3; ++d) loc[2 + 4 * gr + d] += p * x[d];
       ++n;
       sum += p;
       if (p > top1) top2 = top1, top1 = p;
@@ -102,6 +107,9 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
     loc[kMinor + 1] += sum;
   }));
   PetscCall(VecRestoreArrayRead(Uloc, &u));
+  // The ranks' sums and carries add separately: one rounding of the total each.
+  double sc[4] = {c_sum.sum, hs_sum.sum, c_sum.carry, hs_sum.carry}, gsc[4];
+  PetscCallMPI(MPI_Allreduce(sc, gsc, 4, MPI_DOUBLE, MPI_SUM, PetscObjectComm((PetscObject)g.da)));
   double eg[2];
   PetscCallMPI(MPI_Allreduce(energies, eg, 2, MPI_DOUBLE, MPI_SUM, PetscObjectComm((PetscObject)g.da)));
   out->free_energy = eg[1];
@@ -117,16 +125,17 @@ PetscErrorCode compute_diagnostics(const Grid& g, const Scene& s, const ModelPar
   PetscCallMPI(MPI_Allreduce(&phases_max, &out->phases_max, 1, MPI_INT, MPI_MAX,
                              PetscObjectComm((PetscObject)g.da)));
   out->minor_fraction = glob[kMinor + 1] > 0 ? glob[kMinor] / glob[kMinor + 1] : 0.0;
-  out->solid_amount = glob[0] * dv;
-  out->solid_volume = glob[1] * dv;
+  const double c_total = gsc[0] + gsc[2], hs_total = gsc[1] + gsc[3];
+  out->solid_amount = c_total * dv;
+  out->solid_volume = hs_total * dv;
   out->density = box > 0 ? out->solid_volume / box : 0.0;
-  out->mu_solid_mean = glob[1] > 0 ? glob[2] / glob[1] : 0.0;
+  out->mu_solid_mean = hs_total > 0 ? glob[0] / hs_total : 0.0;
   out->grain_mass.assign(N, 0.0);
   out->grain_bary.assign(N, {0, 0, 0});
   for (size_t q = 0; q < N; ++q) {
-    const double mass = glob[3 + 4 * q];
+    const double mass = glob[1 + 4 * q];
     out->grain_mass[q] = mass * dv;
-    for (int d = 0; d < 3; ++d) out->grain_bary[q][d] = mass > 0 ? glob[4 + 4 * q + d] / mass : 0.0;
+    for (int d = 0; d < 3; ++d) out->grain_bary[q][d] = mass > 0 ? glob[2 + 4 * q + d] / mass : 0.0;
   }
   out->neck = NAN;
   out->centre_distance = NAN;

@@ -47,6 +47,11 @@ for key in ("time", "density", "free_energy", "coordination"):
     expect(len(a) == len(b) == 4 and rel <= 1e-8, f"51 grains: {key} on 1 and 2 ranks, max rel diff {rel:.1e}")
 for key in ("grains", "contacts", "coord_grains"):
     expect(np.array_equal(series[0][key], series[1][key]), f"51 grains: {key} equal on 1 and 2 ranks")
+# ∫c of the initial state is a compensated sum: equal on 1 and 2 ranks to an ulp or two (the
+# plain running sum differed by 2e-12, and the mass drift jumped by that on a restart with
+# another rank count).
+c0 = [series[n]["solid_amount"][0] for n in (0, 1)]
+expect(abs(c0[0] - c0[1]) <= 4e-16 * abs(c0[0]), f"51 grains: int c at t = 0 on 1 and 2 ranks {c0[0]!r} {c0[1]!r}")
 s = series[0]
 print("51 grains: density", np.round(s["density"], 6), "contacts", s["contacts"], "coordination",
       np.round(s["coordination"], 3), "of", s["coord_grains"], "inner grains")

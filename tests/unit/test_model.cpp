@@ -2,9 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <vector>
 
+#include "pfsinter/compensated_sum.hpp"
 #include "pfsinter/model.hpp"
 #include "pfsinter/third_phase.hpp"
 
@@ -420,4 +422,30 @@ TEST(GhostSupport, AdvectionBringsNoInflowToAFaintGrain) {
   advective_rates_supported(sv, lv, 3, av, m, out, held);
   EXPECT_DOUBLE_EQ(out[1], -0.2);
   EXPECT_DOUBLE_EQ(out[2], -0.4);
+}
+
+// The diagnostics' compensated sum (compensated_sum.hpp): a million alike terms summed in two
+// orders, and split in two partial sums as two ranks would, give the total (summed in 113-bit
+// floating point) to an ulp or two; the plain running sum is off by far more (the order, and so
+// rank, dependence it fixes).
+TEST(CompensatedSum, OrderAndSplitDoNotMatter) {
+  const int n = 1000000;
+  std::vector<double> x(n);
+  __float128 wide = 0;
+  for (int k = 0; k < n; ++k) {
+    x[k] = 0.1 + 1e-7 * (k % 977);  // like c over a grain: alike, not exactly representable
+    wide += static_cast<__float128>(x[k]);
+  }
+  const double exact = static_cast<double>(wide);
+  CompensatedSum fwd, bwd, lo, hi;
+  double plain = 0;
+  for (int k = 0; k < n; ++k) fwd.add(x[k]), plain += x[k];
+  for (int k = n - 1; k >= 0; --k) bwd.add(x[k]);
+  for (int k = 0; k < n; ++k) (k < n / 3 ? lo : hi).add(x[k]);
+  const double split = (lo.sum + hi.sum) + (lo.carry + hi.carry);
+  const double ulp = std::nextafter(exact, 1e300) - exact;
+  EXPECT_LE(std::fabs(fwd.value() - exact), ulp);
+  EXPECT_LE(std::fabs(bwd.value() - exact), ulp);
+  EXPECT_LE(std::fabs(split - exact), 2 * ulp);
+  EXPECT_GT(std::fabs(plain - exact), 100 * ulp);  // what the plain sum did
 }
