@@ -6,8 +6,9 @@ N_c = 2 + 11 f².
 usage: /usr/bin/python3 python/plot_size_study.py OUT_DIR [IMG_DIR [PREFIX]]
 OUT_DIR holds runs named <n>_<model> or <n>_r<R>_<model> (n grains, R the radius in voxels;
 model mdi, advmu or do). Prints one markdown row per run: how far it got (steps, time), its
-cells and wall time, density at the start and the end, its change, and the label-field
-contacts and coordination at the start and the end, and the inner box's linear shrinkage
+cells, ranks and wall time (summed over restarts), density at the start and the end, its
+change, and the label-field contacts and coordination at the start and the end, and the
+inner box's linear shrinkage
 (box_strain); then, at the earliest time every run reached, each run's density change and box
 strain (the sizes compared at one time). Figures: IMG_DIR/PREFIX_density.png,
 PREFIX_box_strain.png and PREFIX_coordination.png (PREFIX default size_study).
@@ -43,6 +44,32 @@ def cells_of(log):
     return None
 
 
+def ranks_of(log):
+    """The rank counts of a run's segments (its start and each restart), from the log's
+    'memory: ... estimated for N ranks' lines (no 'for N ranks': 1), e.g. '1' or '1, 2'."""
+    if not os.path.isfile(log):
+        return "?"
+    seen = []
+    for line in open(log):
+        if line.startswith("pfsinter: memory: about"):
+            m = re.search(r"estimated for (\d+) ranks", line)
+            n = int(m.group(1)) if m else 1
+            if n not in seen:
+                seen.append(n)
+    return ", ".join(map(str, seen)) or "?"
+
+
+def total_wall(wall):
+    """Wall seconds of the steps a run kept: each restart's series starts its clock from 0
+    again (the rows after the checkpoint are rewritten), so the segments' last values add."""
+    total, prev = 0.0, 0.0
+    for v in wall:
+        if v < prev:
+            total += prev
+        prev = v
+    return total + prev
+
+
 def runs(out_dir):
     """{(n, R, model): series} for every run directory with a time series (R None: not named)."""
     found = {}
@@ -53,6 +80,7 @@ def runs(out_dir):
             s = read_series(path)
             if s and len(s["time"]) > 0:
                 s["cells"] = cells_of(d + ".log")
+                s["ranks"] = ranks_of(d + ".log")
                 found[(int(m.group(1)), int(m.group(2)) if m.group(2) else None, m.group(3))] = s
     return dict(sorted(found.items(), key=lambda kv: (kv[0][1] or 0, kv[0][0], kv[0][2])))
 
@@ -62,15 +90,15 @@ def name(n, r, model):
 
 
 def table(found):
-    print("| grains | R | model | cells | steps | time reached | wall [s] | density t=0 | density end | "
+    print("| grains | R | model | cells | steps | time reached | ranks | wall [s] | density t=0 | density end | "
           "change | box strain end | contacts t=0 → end | coordination t=0 → end (inner grains) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for (n, r, model), s in found.items():
         d0, d1 = s["density"][0], s["density"][-1]
         cells = f"{s['cells']:.3g}" if s["cells"] else "?"
-        wall = s["wall_seconds"][-1] if "wall_seconds" in s else float("nan")
+        wall = total_wall(s["wall_seconds"]) if "wall_seconds" in s else float("nan")
         print(f"| {n} | {r or '?'} | {LABEL[model]} | {cells} | {int(s['step'][-1])} | {s['time'][-1]:.4g} | "
-              f"{wall:.0f} | {d0:.4f} | {d1:.4f} | {d1 - d0:+.4f} | {100 * s['box_strain'][-1]:+.2f} % | "
+              f"{s['ranks']} | {wall:.0f} | {d0:.4f} | {d1:.4f} | {d1 - d0:+.4f} | {100 * s['box_strain'][-1]:+.2f} % | "
               f"{int(s['contacts'][0])} → "
               f"{int(s['contacts'][-1])} | {s['coordination'][0]:.2f} → {s['coordination'][-1]:.2f} "
               f"({int(s['coord_grains'][-1])}) |")

@@ -302,4 +302,15 @@ expect(p.returncode == 0 and {"density", "coordination", "neck"} <= made
 expect(np.array_equal(img, mid) and len(np.unique(mid[mid > 0])) >= 2,
        f"packing: the mid-plane z slice of the label field ({len(np.unique(mid[mid > 0]))} "
        "grains in it)")
+# --- plot_size_study.py: a run restarted (its clock starts again) on another rank count ---
+import plot_size_study  # noqa: E402
+expect(plot_size_study.total_wall([0, 10, 20, 30, 5, 15, 2, 4]) == 30 + 15 + 4,
+       "size study: the wall time adds the segments of a restarted run")
+expect(plot_size_study.total_wall([0, 1.5, 3.0]) == 3.0, "size study: one segment's wall is its last value")
+log = os.path.join(scratch, "restarted.log")
+with open(log, "w") as f:
+    f.write("pfsinter: memory: about 834 MB estimated (244 B per cell, 9 doubles of state)\n"
+            "pfsinter: restarted from x at step 1400\n"
+            "pfsinter: memory: about 884 MB estimated for 2 ranks (244 B per cell)\n")
+expect(plot_size_study.ranks_of(log) == "1, 2", f"size study: ranks of the segments {plot_size_study.ranks_of(log)}")
 finish()
