@@ -5,8 +5,10 @@
 #   bench/rve_study.sh OUT_DIR [quick|full] [BUILD_DIR]
 # quick: 30, 60 and 120 grains at R = 6 voxels to t = 0.003 (T_END), about 15 min on 2 cores.
 # full:  50, 100, 250, 500 and 1 000 grains and data/packings/1037particles.cloud at R = 8, and
-#        50 and 100 grains at R = 12, to t = 0.05 (T_END): days on 2 cores at today's step
-#        cost (docs/validation.md says how far it got).
+#        50 and 100 grains at R = 12, to t = 0.08 (T_END): days on 2 cores at today's step
+#        cost (docs/validation.md says how far it got). 0.08, not 0.05: the 50-grain MDi runs
+#        gained only 0.090 (R = 8) and 0.082 (R = 12) in density by t = 0.05, and the issue's end
+#        time is where MDi has gained 0.10 (R = 8's rate at 0.05 puts that near t = 0.07).
 # CASES="n:R ..." replaces the mode's list of packings (n grains, or 1037s for the shared packing).
 # Resumable: a run whose time series reached T_END is skipped, one with a checkpoint continues
 # from it (-restart; a later T_END extends it), any other starts afresh. Runs go two at a time
@@ -26,7 +28,7 @@ ranks=${RANKS:-1}
 # grains have no grain 4 radii inside, so the quick mode takes 1 radius.
 case "$mode" in
   quick) t_end=${T_END:-0.003}; cases="30:6 60:6 120:6"; margin() { echo 1; } ;;
-  full) t_end=${T_END:-0.05}; cases="50:8 100:8 250:8 500:8 1000:8 1037s:8 50:12 100:12"
+  full) t_end=${T_END:-0.08}; cases="50:8 100:8 250:8 500:8 1000:8 1037s:8 50:12 100:12"
         margin() { awk -v r="$1" 'BEGIN { print 32 / r }'; } ;;
   *) echo "bench/rve_study.sh: mode '$mode' is neither quick nor full" >&2; exit 1 ;;
 esac
