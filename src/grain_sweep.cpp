@@ -263,13 +263,7 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
           double div_phi, div_h;
           advective_divergence_pair(
               g, b, st, adv, gr, [&](PetscInt cc) { return w->value(cc, u + cc * dof, gr); },
-              [&](PetscInt cc) {
-                const SweepWork::Derived& dd = w->at(cc);
-                model::Sums sm;
-                sm.s1 = dd.s1;
-                sm.s2 = dd.s2;
-                return model::h_from_sums(sm, w->value(cc, u + cc * dof, gr));
-              },
+              [&](PetscInt cc) { return w->h(cc, gr); },
               i, j, k, &div_phi, &div_h);
           dphi[nc] = -div_phi;
           mn += dphi[nc];

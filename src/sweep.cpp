@@ -71,8 +71,6 @@ inline void derive_entries(const Grid& g, const ModelParams& m, const PetscScala
   }
   d->phi_v = pv;
   d->hs = hs;
-  d->s1 = sm.s1;
-  d->s2 = sm.s2;
   d->mu = model::mu_from_c(m, uc[g.conc()], hs);
   d->mob = model::mobility_from_sums(m, pv, sg, sgq, hs);
 }
@@ -151,6 +149,24 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
           else
             rn[q] = r0 + delta;
         }
+        // The solid's μ diffusion Σ_faces M_f (μ_n − μ_c)/Δx² (from the ring), and the hand-over
+        // of a cell's rates (with -test_nan_step's NaN): shared by the shortcuts and the rest.
+        auto diffusion_rate = [&](const SweepWork::Derived& d0) {
+          double dc = 0;
+          for (int q = 0; q < f.count; ++q) {
+            const SweepWork::Derived& dn = w->ring[rn[q]];
+            dc += 0.5 * (d0.mob + dn.mob) * (dn.mu - d0.mu);
+          }
+          flops += 4.0 * f.count + 1;
+          return dc * inv_dx2;
+        };
+        auto hand_over = [&](CellRates& cr) {
+          if (x.nan_cell && i == x.nan_ijk[0] && j == x.nan_ijk[1] && k == x.nan_ijk[2]) {
+            cr.dc = NAN;
+            if (cr.kind == CellKind::Vapour) cr.kind = CellKind::Bulk;
+          }
+          emit(b.oindex(i, j, k), c, cr);
+        };
         // Shortcuts before any list: no cell of the stencil stores a grain (vapour only), or
         // all store the same one grain alone (bulk: φ = 1 throughout, only μ diffuses).
         {
@@ -165,20 +181,8 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
           if (empty || bulk) {
             CellRates cr;
             cr.kind = empty ? CellKind::Vapour : CellKind::Bulk;
-            if (bulk && diffusion) {
-              double dc = 0;
-              for (int q = 0; q < f.count; ++q) {
-                const SweepWork::Derived& dn = w->ring[rn[q]];
-                dc += 0.5 * (d0.mob + dn.mob) * (dn.mu - d0.mu);
-              }
-              cr.dc = dc * inv_dx2;
-              flops += 4.0 * f.count + 1;
-            }
-            if (x.nan_cell && i == x.nan_ijk[0] && j == x.nan_ijk[1] && k == x.nan_ijk[2]) {
-              cr.dc = NAN;
-              cr.kind = CellKind::Bulk;
-            }
-            emit(b.oindex(i, j, k), c, cr);
+            if (bulk && diffusion) cr.dc = diffusion_rate(d0);
+            hand_over(cr);
             return;
           }
         }
@@ -221,15 +225,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
           // Vapour only: M = 0 and h = 0 throughout the stencil, every rate is exactly zero.
           cr.kind = CellKind::Vapour;
         } else {
-          double dc = 0;
-          if (diffusion) {
-            for (int q = 0; q < f.count; ++q) {
-              const SweepWork::Derived& dn = w->ring[rn[q]];
-              dc += 0.5 * (d0.mob + dn.mob) * (dn.mu - d0.mu);
-            }
-            dc *= inv_dx2;
-            flops += 4.0 * f.count + 1;
-          }
+          double dc = diffusion ? diffusion_rate(d0) : 0.0;
           if (na == 1) {
             // One grain, no vapour: its φ is 1 throughout, no φ rate and no net advection
             // (the same velocity on both faces of a constant field); only μ diffuses.
@@ -359,11 +355,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
           }
           cr.dc = dc;
         }
-        if (x.nan_cell && i == x.nan_ijk[0] && j == x.nan_ijk[1] && k == x.nan_ijk[2]) {
-          cr.dc = NAN;
-          if (cr.kind == CellKind::Vapour) cr.kind = CellKind::Bulk;
-        }
-        emit(b.oindex(i, j, k), c, cr);
+        hand_over(cr);
   }));
   PetscCall(PetscLogFlops(flops));
   PetscFunctionReturn(0);

@@ -40,7 +40,6 @@ class SweepWork {
  public:
   struct Derived {
     double phi_v = 0, mu = 0, mob = 0, hs = 0;
-    double s1 = 0, s2 = 0;  // Σφ and Σ_{a<b} φ_aφ_b over all phases: h of any phase from them
     int n = 0;              // entries in use (their ids: ids[ring slot * nmax + k])
   };
   // Sizes the ring for tiles of `rows` ghosted rows (3D: rows of y; 2D: the whole plane).
@@ -63,6 +62,14 @@ class SweepWork {
     const int* id = ids_at(r);
     for (int k = 0, n = ring[r].n; k < n; ++k)
       if (id[k] == grain) return uc[k];
+    return 0.0;
+  }
+  // Grain `grain`'s h at ghosted cell c as the fill computed it, 0 where not stored.
+  double h(PetscInt c, int grain) const {
+    const PetscInt r = ring_index(c);
+    const int* id = ids_at(r);
+    for (int k = 0, n = ring[r].n; k < n; ++k)
+      if (id[k] == grain) return hv[static_cast<size_t>(r) * nmax + k];
     return 0.0;
   }
   // The ring slot of ghosted cell c within the stencil width of the plane being visited and of
