@@ -185,6 +185,7 @@ int cmd_scenes(int argc, char** argv) {
     RunShape r;
     r.cells = cells_of(s);
     r.dof = state_dof(pm.nmax);
+    r.nmax = pm.nmax;
     PetscPrintf(comm, "| %zu | %d | %d | %d | %lld x %lld x %lld | %.3g | %.0f | %.0f |\n", s.grains.size(),
                 pm.near_max, pm.nmax, r.dof, (long long)s.n[0], (long long)s.n[1], (long long)s.n[2],
                 r.cells, estimate_bytes_per_cell(r), estimate_run_bytes(r, nranks) / 1048576.0);

@@ -35,9 +35,8 @@ PetscErrorCode grid_create(MPI_Comm comm, int dim, const PetscInt n[3], int nmax
   for (int w = 0; w < g->id_words(); ++w)
     PetscCall(DMDASetFieldName(g->da, g->id_word(w), ("ids_" + std::to_string(w)).c_str()));
   PetscCall(DMDASetFieldName(g->da, g->conc(), "c"));
-  PetscCall(DMDASetUniformCoordinates(g->da, 0.5 * dx, (n[0] - 0.5) * dx, 0.5 * dx,
-                                      (n[1] - 0.5) * dx, 0.5 * dx,
-                                      dim == 3 ? (n[2] - 0.5) * dx : 0.0));
+  // No DMDASetUniformCoordinates: nothing reads them (cell centres are Grid::x) and they cost
+  // 24 B per cell, a third of a state vector at N_max 6.
   PetscFunctionReturn(0);
 }
 

@@ -2,41 +2,49 @@
 
 #include <petscsys.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 
 #include "pfsinter/grid.hpp"
 #include "pfsinter/options.hpp"
+#include "pfsinter/output.hpp"
 
 namespace pfs {
 
 namespace {
 
 // Peak RSS per cell = a + b·dof [bytes], dof the doubles per cell of the state (state_dof), from
-// 3D runs of 0.51e6 and 1.73e6 cells at dof 3, 9 and 28 (-scene grid, -ts_max_steps 1,
-// /usr/bin/time -v; 2026-12-16, after the fused step, with the dense layout of K slots + c:
-// the costs are per double of the state vector, whatever its doubles hold): Euler holds the
-// state and its ghosted copy (16 B per dof) and the sweep's ring; the other types their stages
-// and work vectors; arkimex the Jacobian. Default variant of each type (rk 3bs, ssp rks2,
-// arkimex 3); rk types with more stages need more.
+// 3D runs of 0.064e6, 0.51e6 and 1.73e6 cells at dof 3, 9 and 28 (-scene grid, -ts_max_steps 1,
+// /usr/bin/time -v; 2026-12-16, compact storage, after the DMDA's unused coordinates went):
+// Euler holds the state and its ghosted copy (16 B per dof), the DMDA's scatter and
+// local-to-global map and the sweep's ring (32 B); the other types their stages and work
+// vectors; arkimex the Jacobian. Default variant of each type (rk 3bs, ssp rks2, arkimex 3);
+// rk types with more stages need more.
 struct PerCell {
   double a, b;
 };
 
 PerCell scheme_cost(const std::string& ts_type) {
-  if (ts_type == "rk") return {68, 88};
-  if (ts_type == "ssp") return {68, 40};
-  if (ts_type == "arkimex") return {412, 247};
-  return {68, 16};  // euler (fused)
+  if (ts_type == "rk") return {32, 88};
+  if (ts_type == "ssp") return {32, 40};
+  if (ts_type == "arkimex") return {340, 243};
+  return {32, 16};  // euler (fused)
 }
 
 // Grain motion adds nothing per cell: the velocities are per grain, and the stored ids name
 // every phase's grain (the dense layout's owner map, 4 B per cell and slot, is gone).
 PerCell motion_cost(const std::string& /*motion*/) { return {0, 0}; }
 
-constexpr double kOutputPerDof = 3.5;     // field output: the 1-dof copy and HDF5's buffers
-constexpr double kFixedPerRank = 50e6;    // PETSc, MPI, HDF5 and the program (measured 43 MB)
+constexpr double kFixedPerRank = 44e6;    // PETSc, MPI, HDF5 and the program (measured)
+
+// A frame write's buffers: one slab of at most Output::kSlabCells of the rank's cells.
+double output_bytes_per_rank(const RunShape& r, int ranks) {
+  if (!r.output) return 0;
+  const double cells = std::min(r.cells / ranks, static_cast<double>(Output::kSlabCells));
+  return cells * (28.0 + 12.0 * r.nmax);
+}
 
 }  // namespace
 
@@ -48,12 +56,11 @@ int state_dof(int nmax) {
 
 double estimate_bytes_per_cell(const RunShape& r) {
   const PerCell s = scheme_cost(r.ts_type), m = motion_cost(r.motion);
-  const double b = s.b + m.b + (r.output ? kOutputPerDof : 0.0);
-  return s.a + m.a + b * r.dof;
+  return s.a + m.a + (s.b + m.b) * r.dof;
 }
 
 double estimate_run_bytes(const RunShape& r, int ranks) {
-  return r.cells * estimate_bytes_per_cell(r) + kFixedPerRank * ranks;
+  return r.cells * estimate_bytes_per_cell(r) + (kFixedPerRank + output_bytes_per_rank(r, ranks)) * ranks;
 }
 
 double mem_available_bytes() {

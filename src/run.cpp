@@ -54,6 +54,7 @@ RunShape run_shape(const Scene& scene, const Params& p, int nmax) {
   RunShape r;
   r.cells = static_cast<double>(scene.n[0]) * scene.n[1] * (scene.dim == 3 ? scene.n[2] : 1);
   r.dof = state_dof(nmax);
+  r.nmax = nmax;
   char type[64] = "euler";
   PetscOptionsGetString(nullptr, nullptr, "-ts_type", type, sizeof type, nullptr);
   r.ts_type = type;

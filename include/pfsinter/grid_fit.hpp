@@ -11,6 +11,7 @@ namespace pfs {
 struct RunShape {
   double cells = 0;          // global cells
   int dof = 1;               // doubles per cell of the state: state_dof(N_max)
+  int nmax = 1;              // N_max (a frame write's buffers hold N_max pairs per cell)
   std::string ts_type = "euler";
   std::string motion = "do";  // do | advmu | mdi | imposed
   bool output = false;
@@ -21,9 +22,10 @@ struct RunShape {
 int state_dof(int nmax);
 
 // Estimated peak memory of the whole run [bytes]: cells · (a + b·dof) with a, b from measured
-// peak RSS (docs/performance.md), plus a fixed part per rank.
+// peak RSS (docs/performance.md), plus a fixed part per rank and, with output, one slab of a
+// frame write's buffers per rank.
 double estimate_run_bytes(const RunShape& r, int ranks);
-// The part per cell of it, a + b·dof [bytes].
+// The part per cell of it, a + b·dof [bytes] (without output's slab).
 double estimate_bytes_per_cell(const RunShape& r);
 
 // MemAvailable of /proc/meminfo [bytes]; < 0 when it cannot be read.

@@ -147,8 +147,8 @@ class Output {
                                    const std::string& tmp);
   // Cells filled per pass of a frame write (each pass fills all datasets' buffers for a slab of
   // whole z-planes (3D) or y-rows (2D) and writes it): a bound on the frame's extra memory,
-  // (28 + 12 N_max) B per cell of the slab, whatever the grid's size.
-  static constexpr PetscInt kSlabCells = 1 << 20;
+  // (28 + 12 N_max) B per cell of the slab (26 MB at N_max 6), whatever the grid's size.
+  static constexpr PetscInt kSlabCells = 1 << 18;
   // timeseries.csv, rewritten with all rows so far.
   void write_series(const SeriesRow& row);
   // grains.csv: one row per grain and output.

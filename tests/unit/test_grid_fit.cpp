@@ -38,15 +38,11 @@ TEST(GridFit, StateDofFollowsTheLayout) {
 }
 
 // The estimate against peak RSS measured after it was calibrated (/usr/bin/time -v,
-// pfsinter -dim 3 -scene grid -radius 6 -nx n -ny n -nz n -ts_max_steps 1, 1 rank). The runs
-// had the dense layout (K slots + c doubles per cell); the costs are per double of the state,
-// so each case is the N_max whose state has as many doubles (1, 6 and 20 for 3, 9 and 28).
-// The grain-motion runs also held the dense layout's owner map, 4 B per cell and slot, which
-// the stored ids replace: it is taken off their peaks.
+// pfsinter -dim 3 -scene grid -grid_n G -radius 6 -nx n -ny n -nz n -ts_max_steps 1, 1 rank;
+// 2026-12-16, compact storage; -phases_max 20 for the dof-28 cases; output: -output DIR).
 TEST(GridFit, EstimateFollowsTheMeasuredPeak) {
   struct Case {
     double cells;
-    int dof;  // of the measured run: K + 1
     int nmax;
     const char* ts;
     const char* motion;
@@ -54,34 +50,33 @@ TEST(GridFit, EstimateFollowsTheMeasuredPeak) {
     double peak_kb;
   };
   const Case cases[] = {
-      {64000, 3, 1, "euler", "do", false, 52040},          // 40^3, two particles
-      {512000, 3, 1, "arkimex", "do", false, 625424},      // 80^3
-      {1728000, 9, 6, "euler", "do", false, 407360},       // 120^3, grid_n 2
-      {1728000, 9, 6, "rk", "do", false, 1500868},
-      {1728000, 9, 6, "arkimex", "do", false, 4496200},
-      {1728000, 9, 6, "euler", "mdi", false, 461748},
-      {1728000, 9, 6, "euler", "do", true, 458604},
-      {1728000, 28, 20, "euler", "do", false, 920320},     // grid_n 3
-      {1728000, 28, 20, "ssp", "do", false, 2054328},
-      {1728000, 28, 20, "euler", "advmu", false, 1102668},
+      {64000, 1, "euler", "do", false, 48028},           // 40^3, grid_n 1, dof 3
+      {512000, 1, "arkimex", "do", false, 579164},       // 80^3
+      {1728000, 6, "euler", "do", false, 339792},        // 120^3, grid_n 2, dof 9
+      {1728000, 6, "rk", "do", false, 1433144},
+      {1728000, 6, "arkimex", "do", false, 4313788},
+      {1728000, 6, "euler", "mdi", false, 340272},
+      {1728000, 6, "euler", "do", true, 360960},
+      {1728000, 20, "euler", "do", false, 852760},       // grid_n 3, dof 28
+      {1728000, 20, "ssp", "do", false, 1986848},
+      {1728000, 20, "euler", "advmu", false, 852632},
   };
   for (const Case& c : cases) {
-    ASSERT_EQ(state_dof(c.nmax), c.dof) << c.nmax;
     RunShape r;
     r.cells = c.cells;
+    r.nmax = c.nmax;
     r.dof = state_dof(c.nmax);
     r.ts_type = c.ts;
     r.motion = c.motion;
     r.output = c.output;
-    const double owner_map = std::string(c.motion) == "do" ? 0.0 : 4.0 * (c.dof - 1) * c.cells;
-    const double est = estimate_run_bytes(r, 1), peak = c.peak_kb * 1024 - owner_map;
-    EXPECT_NEAR(est / peak, 1.0, 0.15) << c.cells << " cells, dof " << c.dof << " " << c.ts << " " << c.motion;
-    EXPECT_NEAR(estimate_bytes_per_cell(r) * c.cells + 50e6, est, 1e-6 * est);
+    const double est = estimate_run_bytes(r, 1), peak = c.peak_kb * 1024;
+    EXPECT_NEAR(est / peak, 1.0, 0.05) << c.cells << " cells, dof " << r.dof << " " << c.ts << " " << c.motion;
+    if (!c.output) EXPECT_NEAR(estimate_bytes_per_cell(r) * c.cells + 44e6, est, 1e-6 * est);
   }
   RunShape r;
   r.cells = 1e6;
   r.dof = 9;
-  EXPECT_NEAR(estimate_run_bytes(r, 2) - estimate_run_bytes(r, 1), 50e6, 1);  // a fixed part per rank
+  EXPECT_NEAR(estimate_run_bytes(r, 2) - estimate_run_bytes(r, 1), 44e6, 1);  // a fixed part per rank
 }
 
 TEST(GridFit, MemAvailableIsRead) {
