@@ -46,6 +46,7 @@ add_library(pfsinter_lib
   src/relist.cpp
   src/projection.cpp
   src/stable_step.cpp
+  src/diffusion_substeps.cpp
   src/diagnostics.cpp
   src/coordination.cpp
   src/output.cpp

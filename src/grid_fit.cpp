@@ -38,6 +38,9 @@ PerCell scheme_cost(const std::string& ts_type) {
 PerCell motion_cost(const std::string& /*motion*/) { return {0, 0}; }
 
 constexpr double kFixedPerRank = 44e6;    // PETSc, MPI, HDF5 and the program (measured)
+// -diffusion_substeps: (μ, M) global and ghosted, 16 B each, and the 2-dof DMDA's scatter and
+// map (measured 60 B per cell in all, whatever the dof of the state).
+constexpr double kSubstepsPerCell = 60;
 
 // A frame write's buffers: one slab of at most Output::kSlabCells of the rank's cells.
 double output_bytes_per_rank(const RunShape& r, int ranks) {
@@ -56,7 +59,7 @@ int state_dof(int nmax) {
 
 double estimate_bytes_per_cell(const RunShape& r) {
   const PerCell s = scheme_cost(r.ts_type), m = motion_cost(r.motion);
-  return s.a + m.a + (s.b + m.b) * r.dof;
+  return s.a + m.a + (s.b + m.b) * r.dof + (r.substeps ? kSubstepsPerCell : 0.0);
 }
 
 double estimate_run_bytes(const RunShape& r, int ranks) {

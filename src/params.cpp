@@ -127,6 +127,10 @@ std::vector<OptionSpec> pfsinter_option_table() {
       {"dt_factor", T::Real, "1", 1e-6, 100, "",
        "time step as a fraction of the computed explicit stable step"},
       {"ts_max_dt", T::Real, "1e300", 1e-300, inf, "t0", "upper bound on the time step"},
+      {"diffusion_substeps", T::Int, "1", 1, 64, "",
+       "-ts_type euler: a step may span up to this many explicit diffusion limits (capped by "
+       "the phase-field limit); the mu diffusion of c is then sub-cycled after the phase step "
+       "with phi fixed (splitting, first order; docs/tradeoff.md); 1: off"},
       {"imex_diffusion_factor", T::Real, "0", 0, 1e6, "",
        "the diffusion is implicit and does not limit the step; > 0 caps the step at this "
        "multiple of the explicit diffusion limit (-dt_factor applies to the phase-field limit)",
@@ -257,6 +261,7 @@ Params read_params(const Options& o) {
   if (r.checkpoint_interval > 0 && r.output.empty())
     throw InputError("option -checkpoint_interval needs -output (checkpoints live in the output directory)");
   r.dt_factor = o.real("dt_factor");
+  r.diffusion_substeps = static_cast<int>(o.integer("diffusion_substeps"));
   r.ts_max_dt = o.real("ts_max_dt");
   r.imex_diffusion_factor = o.real("imex_diffusion_factor");
   r.max_rejections = static_cast<int>(o.integer("max_rejections"));

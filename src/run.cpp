@@ -62,6 +62,7 @@ RunShape run_shape(const Scene& scene, const Params& p, int nmax) {
   r.motion = m == MotionModel::MDi ? "mdi" : m == MotionModel::AdvMu ? "advmu"
              : m == MotionModel::Imposed ? "imposed" : "do";
   r.output = !p.run.output.empty();
+  r.substeps = p.run.diffusion_substeps > 1;
   return r;
 }
 

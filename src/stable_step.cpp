@@ -5,13 +5,14 @@
 namespace pfs {
 
 StableStep stable_step_from(const Grid& g, const StepReductions& r, double dt_factor, double max_dt,
-                            bool implicit_diffusion, double diffusion_multiple) {
+                            bool implicit_diffusion, double diffusion_multiple, int substeps) {
   StableStep out;
   const double dx2 = g.dx * g.dx;
   out.diffusion = r.max_mob_over_chi > 0 ? dx2 / (2.0 * g.dim * r.max_mob_over_chi) : 1e300;
   out.phase = r.min_tau_over_gamma < 1e299 ? dx2 / (4.0 * g.dim) * r.min_tau_over_gamma : 1e300;
   out.explicit_dt = std::min(out.diffusion, out.phase);
-  double dt = out.diffusion;
+  // Sub-cycled diffusion (-diffusion_substeps): the phase step may span that many limits.
+  double dt = out.diffusion * (substeps > 1 ? substeps : 1);
   out.limit = "diffusion";
   if (implicit_diffusion) {
     // The remaining explicit criterion, times -dt_factor; the diffusion only if asked for.
@@ -38,11 +39,11 @@ StableStep stable_step_from(const Grid& g, const StepReductions& r, double dt_fa
 
 PetscErrorCode stable_step(const Grid& g, const ModelParams& m, Vec Uloc, double dt_factor,
                            double max_dt, RhsWork*, StableStep* out, bool implicit_diffusion,
-                           double diffusion_multiple) {
+                           double diffusion_multiple, int substeps) {
   PetscFunctionBeginUser;
   StepReductions r;
   PetscCall(state_reductions(g, m, Uloc, &r));
-  *out = stable_step_from(g, r, dt_factor, max_dt, implicit_diffusion, diffusion_multiple);
+  *out = stable_step_from(g, r, dt_factor, max_dt, implicit_diffusion, diffusion_multiple, substeps);
   PetscFunctionReturn(0);
 }
 

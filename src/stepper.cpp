@@ -133,7 +133,20 @@ PetscErrorCode fused_step_callback(TS ts, Vec U, double dt, void* ctx) {
     for (int d = 0; d < 3; ++d) x.nan_ijk[d] = d < s->grid->dim ? s->grid->N[d] / 2 : 0;
   }
   const AdvectionField* adv = (s->motion && s->motion->moves()) ? &s->motion->field() : nullptr;
-  PetscCall(fused_euler_step(*s->grid, s->model, s->Uloc, U, dt, &s->work.sweep, adv, x, &s->trial));
+  const bool split = s->substeps.active();
+  PetscCall(fused_euler_step(*s->grid, s->model, s->Uloc, U, dt, &s->work.sweep, adv, x, &s->trial,
+                             !split));
+  if (split && s->trial.nonfinite == 0) {
+    // The diffusion over the same step, in substeps within the new state's limit.
+    const double limit = s->trial.max_mob_over_chi > 0
+                             ? s->grid->dx * s->grid->dx / (2.0 * s->grid->dim * s->trial.max_mob_over_chi)
+                             : 1e300;
+    const int n = diffusion_substep_count(dt, limit, s->run.dt_factor);
+    double bad = 0;
+    PetscCall(s->substeps.apply(*s->grid, s->model, U, dt, n, &bad));
+    s->trial.nonfinite += bad;
+    s->substeps_done += n;
+  }
   ++s->rhs_calls;
   s->time_fields += MPI_Wtime() - t0;
   PetscFunctionReturn(0);
@@ -269,12 +282,14 @@ PetscErrorCode pre_step(TS ts) {
   // The fused step's sweep reduced the state it wrote: its stable step costs no pass.
   bool scattered = false;
   if (s->fused && s->have_red) {
-    s->last = stable_step_from(*s->grid, s->red, s->run.dt_factor, s->run.ts_max_dt);
+    s->last = stable_step_from(*s->grid, s->red, s->run.dt_factor, s->run.ts_max_dt, false, 0,
+                               s->run.diffusion_substeps);
   } else {
     PetscCall(DMGlobalToLocal(s->grid->da, U, INSERT_VALUES, s->Uloc));
     scattered = true;
     PetscCall(stable_step(*s->grid, s->model, s->Uloc, s->run.dt_factor, s->run.ts_max_dt, &s->work,
-                          &s->last, s->imex, s->run.imex_diffusion_factor));
+                          &s->last, s->imex, s->run.imex_diffusion_factor,
+                          s->fused ? s->run.diffusion_substeps : 1));
   }
   double dt = s->last.dt;
   if (!(dt > 0) || !std::isfinite(dt)) {
@@ -572,7 +587,13 @@ PetscErrorCode stepper_setup(Stepper* s) {
     PetscCall(TSSetType(s->ts, kTSFusedEuler));
     PetscCall(ts_fused_set_step(s->ts, fused_step_callback, s));
     s->fused = true;
+    if (s->run.diffusion_substeps > 1) PetscCall(s->substeps.setup(*s->grid));
   } else {
+    if (s->run.diffusion_substeps > 1)
+      throw InputError(std::string("option -diffusion_substeps = ") +
+                       std::to_string(s->run.diffusion_substeps) +
+                       " needs -ts_type euler (the fused explicit step; this run has -ts_type " +
+                       type + (s->run.test_noise > 0 ? " with -test_noise" : "") + ")");
     PetscCall(DMCreateGlobalVector(s->grid->da, &s->Ugood));
   }
   PetscCall(TSSetRHSFunction(s->ts, nullptr, rhs_callback, s));
@@ -663,6 +684,7 @@ PetscErrorCode stepper_destroy(Stepper* s) {
   PetscCall(MatDestroy(&s->J));
   PetscCall(VecDestroy(&s->Ugood));
   PetscCall(VecDestroy(&s->Uloc));
+  PetscCall(s->substeps.destroy());
   PetscFunctionReturn(0);
 }
 

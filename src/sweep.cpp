@@ -6,6 +6,7 @@
 #include <climits>
 #include <cmath>
 
+#include "pfsinter/diffusion_substeps.hpp"
 #include "pfsinter/model.hpp"
 #include "pfsinter/phases.hpp"
 #include "pfsinter/projection.hpp"
@@ -155,7 +156,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
           double dc = 0;
           for (int q = 0; q < f.count; ++q) {
             const SweepWork::Derived& dn = w->ring[rn[q]];
-            dc += 0.5 * (d0.mob + dn.mob) * (dn.mu - d0.mu);
+            dc += diffusion_face_flux(d0.mob, d0.mu, dn.mob, dn.mu);
           }
           flops += 4.0 * f.count + 1;
           return dc * inv_dx2;
@@ -437,7 +438,7 @@ PetscErrorCode rhs_sweep(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, S
 
 PetscErrorCode fused_euler_step(const Grid& g, const ModelParams& m, Vec Uloc, Vec U, double dt,
                                 SweepWork* w, const AdvectionField* adv, const SweepExtras& x,
-                                StepReductions* out) {
+                                StepReductions* out, bool diffusion) {
   PetscFunctionBeginUser;
   const PetscScalar* u;
   PetscScalar* un;
@@ -449,7 +450,7 @@ PetscErrorCode fused_euler_step(const Grid& g, const ModelParams& m, Vec Uloc, V
   double max_mob = 0;
   std::vector<double> nv(1 + 7 * static_cast<size_t>(nmax));
   std::vector<int> nl(1 + 7 * static_cast<size_t>(nmax));
-  PetscCall(sweep(g, m, u, w, adv, true, x, [&](PetscInt o, PetscInt c, const CellRates& cr) {
+  PetscCall(sweep(g, m, u, w, adv, diffusion, x, [&](PetscInt o, PetscInt c, const CellRates& cr) {
     PetscScalar* cell = un + o * dof;
     const double* old = u + c * dof;
     if (cr.kind == CellKind::Vapour) return;  // nothing changes, M = 0

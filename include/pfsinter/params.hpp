@@ -51,6 +51,7 @@ struct RunParams {
   int checkpoint_interval = 0; // steps between checkpoints (0: none)
   std::string restart;        // checkpoint (or output) directory to continue from
   double dt_factor = 1.0;     // fraction of the computed stable step
+  int diffusion_substeps = 1; // euler: diffusion limits a step may span, sub-cycled (1: off)
   double ts_max_dt = 1e300;   // user cap on the step
   double imex_diffusion_factor = 0;  // IMEX: cap at this multiple of the diffusion limit (0: none)
   int max_rejections = 10;    // consecutive rejected attempts of a step before the run stops

@@ -18,14 +18,17 @@ struct StableStep {
 
 // The step from the reductions of a state (sweep.hpp: computed by the fused step for its
 // result, or by state_reductions).
+// With `substeps` > 1 (explicit, -diffusion_substeps) the diffusion limit counts that many times.
 StableStep stable_step_from(const Grid& g, const StepReductions& r, double dt_factor, double max_dt,
-                            bool implicit_diffusion = false, double diffusion_multiple = 0);
+                            bool implicit_diffusion = false, double diffusion_multiple = 0,
+                            int substeps = 1);
 
 // With `implicit_diffusion` (IMEX: the μ diffusion is in the implicit part) the diffusion limit
 // is reported but does not cap the step, unless `diffusion_multiple` > 0: then the step is at
 // most that multiple of it (how the trade-off study sets "k × the explicit limit").
 PetscErrorCode stable_step(const Grid& g, const ModelParams& m, Vec Uloc, double dt_factor,
                            double max_dt, RhsWork* w, StableStep* out,
-                           bool implicit_diffusion = false, double diffusion_multiple = 0);
+                           bool implicit_diffusion = false, double diffusion_multiple = 0,
+                           int substeps = 1);
 
 }  // namespace pfs

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "pfsinter/diagnostics.hpp"
+#include "pfsinter/diffusion_substeps.hpp"
 #include "pfsinter/output.hpp"
 #include "pfsinter/stable_step.hpp"
 #include "pfsinter/velocity.hpp"
@@ -61,6 +62,8 @@ struct Stepper {
   StepReductions red;             // of the state at the start of the step (the last accepted)
   bool have_red = false;          // false: compute them (first step, restart)
   StepReductions trial;           // of the step just swept
+  DiffusionSubsteps substeps;     // -diffusion_substeps > 1: the sub-cycled μ diffusion
+  double substeps_done = 0;       // diffusion substeps taken (all attempts)
   // Cells listing more than N_max grains (issue 14): the fused step drops the smallest (their
   // Σ φ dV in `dropped`), the general path's relist leaves candidates out (`relist_short`).
   double dropped = 0, overflow_cells = 0, relist_short = 0;

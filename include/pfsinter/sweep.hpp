@@ -166,10 +166,11 @@ PetscErrorCode rhs_sweep(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, S
 // One explicit Euler step: U ← P(Uloc + Δt F(Uloc)) on the owned cells, P the simplex
 // projection; the cell's new list is its active list's grains with a positive value (at most
 // N_max: the smallest beyond are dropped, their amount counted in StepReductions). Uloc must hold U with its ghosts and is not changed, so U can be restored
-// from it (fused_restore). The reductions are global. Collective.
+// from it (fused_restore). The reductions are global. Collective. Without `diffusion` c gets
+// only its advective part (-diffusion_substeps: diffusion_substeps.hpp adds the rest).
 PetscErrorCode fused_euler_step(const Grid& g, const ModelParams& m, Vec Uloc, Vec U, double dt,
                                 SweepWork* w, const AdvectionField* adv, const SweepExtras& x,
-                                StepReductions* out);
+                                StepReductions* out, bool diffusion = true);
 
 // U ← the owned part of Uloc: undoes a fused step.
 PetscErrorCode fused_restore(const Grid& g, Vec Uloc, Vec U);

@@ -40,6 +40,7 @@ TEST(GridFit, StateDofFollowsTheLayout) {
 // The estimate against peak RSS measured after it was calibrated (/usr/bin/time -v,
 // pfsinter -dim 3 -scene grid -grid_n G -radius 6 -nx n -ny n -nz n -ts_max_steps 1, 1 rank;
 // 2026-12-16, compact storage; -phases_max 20 for the dof-28 cases; output: -output DIR).
+// The last case: -diffusion_substeps 4.
 TEST(GridFit, EstimateFollowsTheMeasuredPeak) {
   struct Case {
     double cells;
@@ -48,6 +49,7 @@ TEST(GridFit, EstimateFollowsTheMeasuredPeak) {
     const char* motion;
     bool output;
     double peak_kb;
+    bool substeps = false;
   };
   const Case cases[] = {
       {64000, 1, "euler", "do", false, 48028},           // 40^3, grid_n 1, dof 3
@@ -60,6 +62,7 @@ TEST(GridFit, EstimateFollowsTheMeasuredPeak) {
       {1728000, 20, "euler", "do", false, 852760},       // grid_n 3, dof 28
       {1728000, 20, "ssp", "do", false, 1986848},
       {1728000, 20, "euler", "advmu", false, 852632},
+      {1728000, 6, "euler", "do", false, 441012, true},  // -diffusion_substeps 4
   };
   for (const Case& c : cases) {
     RunShape r;
@@ -69,6 +72,7 @@ TEST(GridFit, EstimateFollowsTheMeasuredPeak) {
     r.ts_type = c.ts;
     r.motion = c.motion;
     r.output = c.output;
+    r.substeps = c.substeps;
     const double est = estimate_run_bytes(r, 1), peak = c.peak_kb * 1024;
     EXPECT_NEAR(est / peak, 1.0, 0.05) << c.cells << " cells, dof " << r.dof << " " << c.ts << " " << c.motion;
     if (!c.output) EXPECT_NEAR(estimate_bytes_per_cell(r) * c.cells + 44e6, est, 1e-6 * est);

@@ -1,0 +1,46 @@
+// The μ diffusion of c sub-cycled within one explicit step (-diffusion_substeps N).
+//
+// The explicit step is limited by the diffusion, Δt ≤ Δx²/(2d max M/χ), at about a quarter of
+// the phase-field limit for the paper's parameters (docs/tradeoff.md). With N > 1 the fused
+// sweep advances φ and the advective part of c over a step up to N× that limit (Lie
+// splitting), and this module then advances c by ∇·(M∇μ) over the same step in as many
+// explicit substeps as the new state's diffusion limit needs, with φ, so h_S and M, held at
+// the new state: per substep only μ and M of one 2-dof field are read, not the cell's phases.
+// First order in Δt like the step itself; ∫c is kept to round-off (every face flux is added
+// to one side and taken from the other).
+#pragma once
+#include <petscdm.h>
+#include <petscvec.h>
+
+#include "pfsinter/grid.hpp"
+#include "pfsinter/params.hpp"
+
+namespace pfs {
+
+// The flux of c into cell c from its face neighbour n per unit Δx⁻²: the face mobility (the
+// mean of the two cells' M) times the difference of μ; what the fused sweep's diffusion sums.
+inline double diffusion_face_flux(double mob_c, double mu_c, double mob_n, double mu_n) {
+  return 0.5 * (mob_c + mob_n) * (mu_n - mu_c);
+}
+
+// Substeps for a step dt at the explicit diffusion limit `limit` (> 0) times dt_factor: the
+// least n with dt/n within it (at least 1).
+int diffusion_substep_count(double dt, double limit, double dt_factor);
+
+class DiffusionSubsteps {
+ public:
+  // A 2-dof DMDA (μ, M) of g's layout and its global and ghosted vectors.
+  PetscErrorCode setup(const Grid& g);
+  PetscErrorCode destroy();
+  // c of U advanced by ∇·(M∇μ) over dt in n substeps, φ fixed; `nonfinite` gets the cells
+  // whose new c is not finite (global). Collective.
+  PetscErrorCode apply(const Grid& g, const ModelParams& m, Vec U, double dt, int n,
+                       double* nonfinite);
+  bool active() const { return da_ != nullptr; }
+
+ private:
+  DM da_ = nullptr;
+  Vec A_ = nullptr, Aloc_ = nullptr;
+};
+
+}  // namespace pfs
