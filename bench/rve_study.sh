@@ -13,6 +13,8 @@
 # Resumable: a run whose time series reached T_END is skipped, one with a checkpoint continues
 # from it (-restart; a later T_END extends it), any other starts afresh. Runs go two at a time
 # (MDi on one core, ADV-mu then DO on the other); RANKS=n gives each run n MPI ranks instead.
+# SUBSTEPS=N passes -diffusion_substeps N (default 1: plain Euler; 4 takes ~3.7x longer steps,
+# docs/tradeoff.md; a restart may change it: it is step control, not physics).
 # Each run writes OUT_DIR/<n>_r<R>_<model>/ (timeseries.csv every 25 steps, grains.csv, fields
 # at the start and the end, a checkpoint every 200 steps) and a .log;
 # /usr/bin/python3 python/plot_size_study.py OUT_DIR IMG_DIR rve_study makes the table and the
@@ -23,6 +25,7 @@ mode=${2:-quick}
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${3:-$here/build}
 ranks=${RANKS:-1}
+substeps=${SUBSTEPS:-1}
 # The coordination number is averaged over the grains inside the solid's box shrunk by a margin:
 # the paper's 32 nm is 4 radii at R = 8 (the full mode; 2.67 at R = 12); packings of 30-120
 # grains have no grain 4 radii inside, so the quick mode takes 1 radius.
@@ -56,7 +59,7 @@ run() {  # n R model
   if [ -f "$dir/checkpoint.latest" ]; then start="-restart $dir"; else start="-output_clear"; fi
   cloud=$(packing "$1")
   mpirun --oversubscribe -n "$ranks" "$build/pfsinter" -scene packing -packing "$cloud" -radius "$2" \
-    -model "$3" -ts_max_time "$t_end" -series_interval 25 -output_interval 1000000 -coord_margin "$(margin "$2")" \
+    -model "$3" -diffusion_substeps "$substeps" -ts_max_time "$t_end" -series_interval 25 -output_interval 1000000 -coord_margin "$(margin "$2")" \
     -monitor_interval 100 -checkpoint_interval 200 -output "$dir" $start >> "$dir.log" 2>&1 ||
     echo "run $1 R=$2 $3 failed (see $dir.log)"
 }

@@ -3,7 +3,8 @@ own time series on small real runs, python/figures.py (which figures each run su
 valid PNGs, atomic writes, reasons for skipped ones, one-line errors), the scene detection
 of pfsinter.runinfo, and python/plot_run.py's summary per scene: two particles (neck,
 strain), a chain (strain, velocity profile over X_r) and a packing (density, coordination
-over density beside German's relation, the mid-plane label field)."""
+over density beside German's relation, the mid-plane label field); plot_size_study.py's wall
+and ranks of restarted runs; plot_resolution_study.py's table and differences."""
 import glob
 import itertools
 import os
@@ -313,4 +314,23 @@ with open(log, "w") as f:
             "pfsinter: restarted from x at step 1400\n"
             "pfsinter: memory: about 884 MB estimated for 2 ranks (244 B per cell)\n")
 expect(plot_size_study.ranks_of(log) == "1, 2", f"size study: ranks of the segments {plot_size_study.ranks_of(log)}")
+# --- plot_resolution_study.py: the table and the differences against the reference ---
+res = os.path.join(scratch, "resolution")
+t = np.linspace(0, 0.01, 11)
+for name, d0, rate, box in (("50_r8_e4_s1_mdi", 0.40, 1.0, -1.0), ("50_r6_e3_s1_mdi", 0.41, 1.1, -1.2)):
+    os.makedirs(os.path.join(res, name), exist_ok=True)
+    with open(os.path.join(res, name, "timeseries.csv"), "w") as f:
+        f.write("step,time,density,box_strain,wall_seconds\n")
+        for k, tk in enumerate(t):
+            f.write(f"{25 * k},{tk},{d0 + rate * tk},{box * tk},{2.0 * k}\n")
+    with open(os.path.join(res, name + ".log"), "w") as f:
+        f.write("pfsinter: scene packing, 3D grid 10 x 20 x 30, N_max 6\n")
+p = subprocess.run([sys.executable, os.path.join(HERE, "..", "..", "python", "plot_resolution_study.py"), res,
+                    os.path.join(scratch, "resolution_img")], capture_output=True, text=True)
+expect(p.returncode == 0 and "| 6 | 3 | 2.00 | 0.1333 | 1 | 6000 | 250 | 0.0100 | 20 | 0.4100 → 0.4210 | +0.0110 |"
+       in p.stdout, f"resolution study: the row of R = 6, eps = 3 ({p.stdout[:600]!r} {p.stderr[-300:]!r})")
+expect("Δ density differs by at most +0.0010 (t = 0.0100), box strain by at most -0.20 % (t = 0.0100)"
+       in p.stdout, "resolution study: the largest differences against the reference")
+expect(png_ok(os.path.join(scratch, "resolution_img", "rve_resolution_box_strain.png")),
+       "resolution study: the box strain figure")
 finish()
