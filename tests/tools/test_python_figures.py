@@ -333,4 +333,20 @@ expect("Δ density differs by at most +0.0010 (t = 0.0100), box strain by at mos
        in p.stdout, "resolution study: the largest differences against the reference")
 expect(png_ok(os.path.join(scratch, "resolution_img", "rve_resolution_box_strain.png")),
        "resolution study: the box strain figure")
+# --- phase_count.py: the phases of runs of 8 cells along x with their face neighbours ---
+import h5py  # noqa: E402
+sys.path.insert(0, os.path.join(HERE, "..", "..", "python"))
+from phase_count import run_phase_counts  # noqa: E402
+frame = os.path.join(scratch, "runs.h5")
+phi = np.zeros((3, 3, 16, 2))
+grain = -np.ones((3, 3, 16, 2), dtype=np.int32)
+phi[:, :, :8, 0], grain[:, :, :8, 0] = 1.0, 0   # grain 0 for x < 8, grain 1 beyond: every
+phi[:, :, 8:, 0], grain[:, :, 8:, 0] = 1.0, 1   # run sees both across x = 7 | 8
+phi[1, 1, 3, 0] = 0.6                           # one cell with vapour, in run 0 of row (1, 1)
+with h5py.File(frame, "w") as f:
+    f["phi"], f["grain"] = phi, grain
+n = run_phase_counts(frame)
+expect(len(n) == 18 and (n == 3).sum() == 5 and (n == 2).sum() == 13,
+       f"phase_count: 18 runs of 2 phases, 5 of them (the vapour's run and its 4 face-neighbour "
+       f"runs) with 3 ({sorted(n.tolist())})")
 finish()
