@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "pfsinter/diffusion_substeps.hpp"
 #include "pfsinter/contact_solver.hpp"
 #include "pfsinter/contacts.hpp"
 #include "pfsinter/gb_integrals.hpp"
@@ -295,6 +296,44 @@ int cmd_fused(const std::string& file, int reps) {
   return 0;
 }
 
+// -diffusion_substeps' parts on a packing (DO, best of `reps`): the fused sweep with and without
+// its diffusion, and the sub-cycled diffusion (4 substeps) alone, per cell.
+int cmd_substeps(const std::string& file, int reps) {
+  const Params p = packing_params(file, 8);
+  Scene s;
+  build_packing_scene(p, &s);
+  State st;
+  const int nmax = scene_nmax(s, p.model);
+  if (make_state(s, p.model, nmax, &st)) return 2;
+  SweepWork w;
+  StepReductions r;
+  DiffusionSubsteps sub;
+  if (sub.setup(st.g)) return 2;
+  double best_with = 1e300, best_without = 1e300, best_sub = 1e300, bad = 0;
+  const int n = 4;
+  for (int i = 0; i < reps; ++i) {
+    DMGlobalToLocal(st.g.da, st.U, INSERT_VALUES, st.Uloc);
+    double t0 = now();
+    fused_euler_step(st.g, p.model, st.Uloc, st.U, 1e-12, &w, nullptr, SweepExtras{}, &r, true);
+    const double t1 = now();
+    fused_euler_step(st.g, p.model, st.Uloc, st.U, 1e-12, &w, nullptr, SweepExtras{}, &r, false);
+    const double t2 = now();
+    sub.apply(st.g, p.model, st.U, 1e-12, n, &bad);
+    const double t3 = now();
+    best_with = std::min(best_with, t1 - t0);
+    best_without = std::min(best_without, t2 - t1);
+    best_sub = std::min(best_sub, t3 - t2);
+  }
+  sub.destroy();
+  const double per = 1e9 * nranks / cells_of(s);
+  PetscPrintf(comm,
+              "substeps ranks=%d N_max=%d ns/cell/rank: fused sweep %.2f, without its diffusion "
+              "%.2f, %d diffusion substeps %.2f (%.2f each, the (mu, M) fill included)\n",
+              nranks, nmax, best_with * per, best_without * per, n, best_sub * per,
+              best_sub * per / n);
+  return 0;
+}
+
 int cmd_stream() {
   for (const size_t n : {static_cast<size_t>(2e6), static_cast<size_t>(4e7)}) {
     const double bw = stream_triad(n / nranks, 10);
@@ -389,7 +428,8 @@ PetscErrorCode cmd_contacts(const std::string& file, double min_s) {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: pfsinter-bench scenes FILE... | stream | rhs DIR [MIN_S] | contacts FILE\n");
+    std::fprintf(stderr, "usage: pfsinter-bench scenes FILE... | stream | rhs DIR [MIN_S] | contacts FILE | "
+                         "fused FILE [REPS] | substeps FILE [REPS]\n");
     return 1;
   }
   const std::string cmd = argv[1];
@@ -408,6 +448,7 @@ int main(int argc, char** argv) {
       pfs::build_packing_scene(p, &s);
       pfs::report_rhs("3D packing", s, p.model, 1.0, argc >= 4 ? std::atof(argv[3]) : 1.0);
     } else if (cmd == "fused" && argc >= 3) rc = pfs::cmd_fused(argv[2], argc >= 4 ? std::atoi(argv[3]) : 10);
+    else if (cmd == "substeps" && argc >= 3) rc = pfs::cmd_substeps(argv[2], argc >= 4 ? std::atoi(argv[3]) : 5);
     else if (cmd == "roofline") rc = pfs::cmd_roofline(argc >= 3 ? std::atof(argv[2]) : 1.0);
     else if (cmd == "contacts" && argc >= 3) rc = pfs::cmd_contacts(argv[2], 1.0) ? 2 : 0;
     else {
