@@ -309,7 +309,7 @@ int cmd_substeps(const std::string& file, int reps) {
   StepReductions r;
   DiffusionSubsteps sub;
   if (sub.setup(st.g)) return 2;
-  double best_with = 1e300, best_without = 1e300, best_sub = 1e300, bad = 0;
+  double best_with = 1e300, best_without = 1e300, best_sub = 1e300, best_one = 1e300, bad = 0;
   const int n = 4;
   for (int i = 0; i < reps; ++i) {
     DMGlobalToLocal(st.g.da, st.U, INSERT_VALUES, st.Uloc);
@@ -320,6 +320,8 @@ int cmd_substeps(const std::string& file, int reps) {
     const double t2 = now();
     sub.apply(st.g, p.model, st.U, 1e-12, n, &bad);
     const double t3 = now();
+    sub.apply(st.g, p.model, st.U, 1e-12, 1, &bad);
+    best_one = std::min(best_one, now() - t3);
     best_with = std::min(best_with, t1 - t0);
     best_without = std::min(best_without, t2 - t1);
     best_sub = std::min(best_sub, t3 - t2);
@@ -328,9 +330,9 @@ int cmd_substeps(const std::string& file, int reps) {
   const double per = 1e9 * nranks / cells_of(s);
   PetscPrintf(comm,
               "substeps ranks=%d N_max=%d ns/cell/rank: fused sweep %.2f, without its diffusion "
-              "%.2f, %d diffusion substeps %.2f (%.2f each, the (mu, M) fill included)\n",
+              "%.2f, %d diffusion substeps %.2f (the (mu, M) fill %.2f, a substep %.2f)\n",
               nranks, nmax, best_with * per, best_without * per, n, best_sub * per,
-              best_sub * per / n);
+              (best_one - (best_sub - best_one) / (n - 1)) * per, (best_sub - best_one) / (n - 1) * per);
   return 0;
 }
 

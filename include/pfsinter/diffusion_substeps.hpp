@@ -12,6 +12,8 @@
 #include <petscdm.h>
 #include <petscvec.h>
 
+#include <vector>
+
 #include "pfsinter/grid.hpp"
 #include "pfsinter/params.hpp"
 
@@ -41,6 +43,7 @@ class DiffusionSubsteps {
  private:
   DM da_ = nullptr;
   Vec A_ = nullptr, Aloc_ = nullptr;
+  std::vector<double> mu0_;  // μ of the owned cells before the substeps (c moves by χ Δμ)
 };
 
 }  // namespace pfs
