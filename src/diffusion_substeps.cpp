@@ -47,7 +47,7 @@ PetscErrorCode DiffusionSubsteps::apply(const Grid& g, const ModelParams& m, Vec
   mu0_.resize(static_cast<size_t>(owned));
   for (PetscInt o = 0; o < owned; ++o) {
     SweepWork::Derived d;
-    derive_cell(g, m, u + o * dof, &d);
+    derive_stored(g, m, u + o * dof, &d);
     a[2 * o] = mu0_[static_cast<size_t>(o)] = d.mu;
     a[2 * o + 1] = d.mob;
   }

@@ -82,6 +82,12 @@ void derive_cell(const Grid& g, const ModelParams& m, const PetscScalar* uc, Swe
   derive_entries(g, m, uc, g.nmax, d, h);
 }
 
+void derive_stored(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d) {
+  int ids[kMaxPhases];
+  d->n = read_ids(g, uc, ids);
+  derive_entries(g, m, uc, d->n, d, nullptr);
+}
+
 void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const PetscScalar* u,
                       SweepWork* w, PetscInt p) {
   const int dof = g.dof();

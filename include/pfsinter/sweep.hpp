@@ -104,6 +104,11 @@ struct RingView {
 void derive_cell(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d,
                  double* h = nullptr);
 
+// The same over the entries in use only (their ids read first, as the fill does): derive_cell
+// to round-off (the compiler contracts the two loops into FMAs differently), without the loop
+// over empty entries.
+void derive_stored(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d);
+
 // Derived values of every ghosted cell of plane p of the ghosted state u into the ring.
 void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const PetscScalar* u,
                       SweepWork* w, PetscInt p);
