@@ -264,15 +264,22 @@ int cmd_roofline(double min_s) {
   return 0;
 }
 
+// A packing at R = 8 voxels and its initial state at the scene's N_max (0 when made).
+int packing_state(const std::string& file, Params* p, Scene* s, State* st, int* nmax) {
+  *p = packing_params(file, 8);
+  build_packing_scene(*p, s);
+  *nmax = scene_nmax(*s, p->model);
+  return make_state(*s, p->model, *nmax, st) ? 2 : 0;
+}
+
 // The fused explicit step alone (DO, no output): ghost exchange and sweep, best of the
 // repetitions (the least disturbed by other load), per cell; and STREAM in the same run.
 int cmd_fused(const std::string& file, int reps) {
-  const Params p = packing_params(file, 8);
+  Params p;
   Scene s;
-  build_packing_scene(p, &s);
   State st;
-  const int nmax = scene_nmax(s, p.model);
-  if (make_state(s, p.model, nmax, &st)) return 2;
+  int nmax;
+  if (packing_state(file, &p, &s, &st, &nmax)) return 2;
   const double bw = stream_triad(size_t(1) << 25, 5);
   SweepWork w;
   StepReductions r;
@@ -299,12 +306,11 @@ int cmd_fused(const std::string& file, int reps) {
 // -diffusion_substeps' parts on a packing (DO, best of `reps`): the fused sweep with and without
 // its diffusion, and the sub-cycled diffusion (4 substeps) alone, per cell.
 int cmd_substeps(const std::string& file, int reps) {
-  const Params p = packing_params(file, 8);
+  Params p;
   Scene s;
-  build_packing_scene(p, &s);
   State st;
-  const int nmax = scene_nmax(s, p.model);
-  if (make_state(s, p.model, nmax, &st)) return 2;
+  int nmax;
+  if (packing_state(file, &p, &s, &st, &nmax)) return 2;
   SweepWork w;
   StepReductions r;
   DiffusionSubsteps sub;

@@ -4,11 +4,15 @@
 
 namespace pfs {
 
+double diffusion_limit(const Grid& g, double max_mob_over_chi) {
+  return max_mob_over_chi > 0 ? g.dx * g.dx / (2.0 * g.dim * max_mob_over_chi) : 1e300;
+}
+
 StableStep stable_step_from(const Grid& g, const StepReductions& r, double dt_factor, double max_dt,
                             bool implicit_diffusion, double diffusion_multiple, int substeps) {
   StableStep out;
   const double dx2 = g.dx * g.dx;
-  out.diffusion = r.max_mob_over_chi > 0 ? dx2 / (2.0 * g.dim * r.max_mob_over_chi) : 1e300;
+  out.diffusion = diffusion_limit(g, r.max_mob_over_chi);
   out.phase = r.min_tau_over_gamma < 1e299 ? dx2 / (4.0 * g.dim) * r.min_tau_over_gamma : 1e300;
   out.explicit_dt = std::min(out.diffusion, out.phase);
   // Sub-cycled diffusion (-diffusion_substeps): the phase step may span that many limits.

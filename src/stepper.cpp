@@ -138,10 +138,8 @@ PetscErrorCode fused_step_callback(TS ts, Vec U, double dt, void* ctx) {
                              !split));
   if (split && s->trial.nonfinite == 0) {
     // The diffusion over the same step, in substeps within the new state's limit.
-    const double limit = s->trial.max_mob_over_chi > 0
-                             ? s->grid->dx * s->grid->dx / (2.0 * s->grid->dim * s->trial.max_mob_over_chi)
-                             : 1e300;
-    const int n = diffusion_substep_count(dt, limit, s->run.dt_factor);
+    const int n = diffusion_substep_count(dt, diffusion_limit(*s->grid, s->trial.max_mob_over_chi),
+                                          s->run.dt_factor);
     double bad = 0;
     PetscCall(s->substeps.apply(*s->grid, s->model, U, dt, n, &bad));
     s->trial.nonfinite += bad;

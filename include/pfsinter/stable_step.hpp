@@ -16,6 +16,9 @@ struct StableStep {
                          // "end" or "rejected" (a step cut after a rejection)
 };
 
+// The explicit diffusion limit Δx²/(2d · max M/χ) (1e300 where no cell has a mobility).
+double diffusion_limit(const Grid& g, double max_mob_over_chi);
+
 // The step from the reductions of a state (sweep.hpp: computed by the fused step for its
 // result, or by state_reductions).
 // With `substeps` > 1 (explicit, -diffusion_substeps) the diffusion limit counts that many times.

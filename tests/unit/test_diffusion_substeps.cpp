@@ -9,7 +9,9 @@
 #include "pfsinter/diffusion_substeps.hpp"
 #include "pfsinter/model.hpp"
 #include "pfsinter/phases.hpp"
+#include "pfsinter/stable_step.hpp"
 #include "pfsinter/sweep.hpp"
+#include "row_grid.hpp"
 
 using namespace pfs;
 
@@ -25,38 +27,9 @@ TEST(DiffusionSubsteps, CountIsTheLeastWithinTheLimit) {
 namespace {
 
 // A row of nx cells (2D grid, ny = 1), one ghost layer.
-struct Row {
-  Grid g;
-  Vec U = nullptr, Ul = nullptr;
-  ModelParams m;
-  explicit Row(int nx, int nmax, PetscInt grains, double dx) {
-    const PetscInt n[3] = {nx, 1, 1};
-    grid_create(PETSC_COMM_SELF, 2, n, nmax, grains, dx, 1, &g);
-    DMCreateGlobalVector(g.da, &U);
-    DMCreateLocalVector(g.da, &Ul);
-    VecSet(U, 0.0);
-  }
-  ~Row() {
-    VecDestroy(&U);
-    VecDestroy(&Ul);
-    grid_destroy(&g);
-  }
-  void set(int i, std::vector<int> ids, std::vector<double> v, double c) {
-    PetscScalar* u;
-    VecGetArray(U, &u);
-    write_cell(g, u + i * g.dof(), ids.data(), v.data(), static_cast<int>(ids.size()));
-    u[i * g.dof() + g.conc()] = c;
-    VecRestoreArray(U, &u);
-  }
-  std::vector<double> values() {
-    PetscInt n;
-    VecGetLocalSize(U, &n);
-    const PetscScalar* u;
-    VecGetArrayRead(U, &u);
-    std::vector<double> out(u, u + n);
-    VecRestoreArrayRead(U, &u);
-    return out;
-  }
+struct Row : RowGrid {
+  Row(int nx, int nmax, PetscInt grains, double dx) { make(nx, nmax, grains, dx, 1); }
+  ~Row() { destroy(); }
 };
 
 }  // namespace
@@ -140,37 +113,30 @@ TEST(DiffusionSubsteps, KeepsTheAmountAndFlattensMu) {
     if (p > 1e-3) r.set(i, {i < 5 ? 0 : 2}, {p}, p * (1.0 + 0.02 * (i % 3)));
     else r.set(i, {}, {}, 0.001);
   }
-  auto mu_of = [&](const std::vector<double>& u, int i) {
-    SweepWork::Derived d;
-    derive_cell(r.g, r.m, u.data() + i * r.g.dof(), &d);
-    return d.mu;
+  // Σc, the range of μ and the largest M/χ of a state.
+  struct Stats {
+    double sum = 0, lo = 1e300, hi = -1e300, max_mob = 0;
   };
-  const std::vector<double> before = r.values();
-  double sum0 = 0, lo0 = 1e300, hi0 = -1e300;
-  for (int i = 0; i < 10; ++i) {
-    sum0 += before[i * r.g.dof() + r.g.conc()];
-    lo0 = std::min(lo0, mu_of(before, i));
-    hi0 = std::max(hi0, mu_of(before, i));
-  }
-  // The stable substep of this state: Δx²/(2d max M/χ).
-  double max_mob = 0;
-  for (int i = 0; i < 10; ++i) {
-    SweepWork::Derived d;
-    derive_cell(r.g, r.m, before.data() + i * r.g.dof(), &d);
-    max_mob = std::max(max_mob, d.mob / r.m.chi);
-  }
-  const double limit = 0.25 * 0.25 / (2 * 2 * max_mob);
+  auto stats = [&](const std::vector<double>& u) {
+    Stats st;
+    for (int i = 0; i < 10; ++i) {
+      SweepWork::Derived d;
+      derive_cell(r.g, r.m, u.data() + i * r.g.dof(), &d);
+      st.sum += u[i * r.g.dof() + r.g.conc()];
+      st.lo = std::min(st.lo, d.mu);
+      st.hi = std::max(st.hi, d.mu);
+      st.max_mob = std::max(st.max_mob, d.mob / r.m.chi);
+    }
+    return st;
+  };
+  const Stats s0 = stats(r.values());
+  const double limit = diffusion_limit(r.g, s0.max_mob);  // the stable substep of this state
   DiffusionSubsteps sub;
   ASSERT_EQ(sub.setup(r.g), 0);
   double bad = -1;
   ASSERT_EQ(sub.apply(r.g, r.m, r.U, 40 * limit, 40, &bad), 0);
-  const std::vector<double> after = r.values();
-  double sum1 = 0, lo1 = 1e300, hi1 = -1e300;
-  for (int i = 0; i < 10; ++i) {
-    sum1 += after[i * r.g.dof() + r.g.conc()];
-    lo1 = std::min(lo1, mu_of(after, i));
-    hi1 = std::max(hi1, mu_of(after, i));
-  }
+  const Stats s1 = stats(r.values());
+  const double sum0 = s0.sum, sum1 = s1.sum, lo0 = s0.lo, lo1 = s1.lo, hi0 = s0.hi, hi1 = s1.hi;
   EXPECT_NEAR(sum1, sum0, 1e-15 * std::fabs(sum0));
   EXPECT_GE(lo1, lo0 - 1e-14);
   EXPECT_LE(hi1, hi0 + 1e-14);

@@ -9,6 +9,8 @@
 #include "pfsinter/relist.hpp"
 #include "pfsinter/sweep.hpp"
 
+#include "row_grid.hpp"
+
 using namespace pfs;
 
 namespace {
@@ -66,38 +68,10 @@ TEST(Phases, AnImplicitSolvesRoundOffOnAnIdWordIsHarmless) {
 }
 
 // A 1D row of cells (2D grid, ny = 1) with given lists, stepped through the library.
-class RowTest : public ::testing::Test {
+class RowTest : public ::testing::Test, protected RowGrid {
  protected:
-  void make(int nx, int nmax, PetscInt grains) {
-    const PetscInt n[3] = {nx, 1, 1};
-    ASSERT_EQ(grid_create(PETSC_COMM_SELF, 2, n, nmax, grains, 0.25, 2, &g), 0);
-    ASSERT_EQ(DMCreateGlobalVector(g.da, &U), 0);
-    ASSERT_EQ(DMCreateLocalVector(g.da, &Ul), 0);
-    VecSet(U, 0.0);
-  }
-  void set(int i, std::vector<int> ids, std::vector<double> v, double c) {
-    PetscScalar* u;
-    VecGetArray(U, &u);
-    write_cell(g, u + i * g.dof(), ids.data(), v.data(), static_cast<int>(ids.size()));
-    u[i * g.dof() + g.conc()] = c;
-    VecRestoreArray(U, &u);
-  }
-  CellPhases get(int i) {
-    const PetscScalar* u;
-    VecGetArrayRead(U, &u);
-    CellPhases p;
-    read_cell(g, u + i * g.dof(), &p);
-    VecRestoreArrayRead(U, &u);
-    return p;
-  }
-  void TearDown() override {
-    VecDestroy(&U);
-    VecDestroy(&Ul);
-    grid_destroy(&g);
-  }
-  Grid g;
-  Vec U = nullptr, Ul = nullptr;
-  ModelParams m;
+  void make(int nx, int nmax, PetscInt grains) { ASSERT_EQ(RowGrid::make(nx, nmax, grains), 0); }
+  void TearDown() override { destroy(); }
 };
 
 TEST_F(RowTest, RelistStoresTheNeighboursGrainsAtZeroAndDropsTheVanished) {
