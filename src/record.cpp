@@ -238,12 +238,14 @@ PetscErrorCode stepper_summary(const Stepper& s, double wall) {
                         "%.2f s (%.0f %%)\n",
                         wall, s.time_fields, pct(s.time_fields), s.time_motion, pct(s.time_motion),
                         gb, solve, s.time_output, pct(s.time_output)));
-  if (s.substeps.active())
+  if (s.substeps.active()) {
+    const unsigned long long attempts = s.rhs_calls - s.rhs_calls_start;  // of this run
     PetscCall(PetscPrintf(comm,
                           "pfsinter: -diffusion_substeps %d: %.0f diffusion substeps in %llu step "
                           "attempts (%.2f each)\n",
-                          s.run.diffusion_substeps, s.substeps_done, s.rhs_calls,
-                          s.rhs_calls ? s.substeps_done / static_cast<double>(s.rhs_calls) : 0.0));
+                          s.run.diffusion_substeps, s.substeps_done, attempts,
+                          attempts ? s.substeps_done / static_cast<double>(attempts) : 0.0));
+  }
   // Grains that did not fit a cell's N_max entries (issue 14's overflow): said, not hidden.
   if (s.overflow_cells > 0 || s.relist_short > 0)
     PetscCall(PetscPrintf(comm,

@@ -115,6 +115,7 @@ PetscErrorCode simulate(int* exit_code) {
     PetscCall(TSSetTime(st.ts, t));
     PetscCall(TSSetStepNumber(st.ts, step));
     st.restarted = true;
+    st.rhs_calls_start = st.rhs_calls;  // the summary's per-attempt counts are this run's
     PetscCall(PetscPrintf(comm, "pfsinter: restarted from %s at step %lld, t = %.6g\n",
                           p.run.restart.c_str(), static_cast<long long>(step), t));
   }

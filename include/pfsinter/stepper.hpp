@@ -63,7 +63,8 @@ struct Stepper {
   bool have_red = false;          // false: compute them (first step, restart)
   StepReductions trial;           // of the step just swept
   DiffusionSubsteps substeps;     // -diffusion_substeps > 1: the sub-cycled μ diffusion
-  double substeps_done = 0;       // diffusion substeps taken (all attempts)
+  double substeps_done = 0;       // diffusion substeps taken (all attempts of this run)
+  unsigned long long rhs_calls_start = 0;  // rhs_calls at the start of this run (a restart's)
   // Cells listing more than N_max grains (issue 14): the fused step drops the smallest (their
   // Σ φ dV in `dropped`), the general path's relist leaves candidates out (`relist_short`).
   double dropped = 0, overflow_cells = 0, relist_short = 0;

@@ -5,6 +5,7 @@ on the 16-disc MDi chain of options/validation/disc_chain_16_mdi.opts to t = 0.0
   1, 0.5 and 0.25 halve, and its limit (Richardson, from 0.5 and 0.25) is plain Euler's within
   0.2 %;
 - int c is kept (drift <= 1e-12), 1 and 2 ranks give the same series (<= 1e-10);
+- a restarted run reports its own substeps per attempt (N, not diluted by the steps before);
 - with -ts_type rk it is a one-line error that names the option."""
 import os
 
@@ -59,6 +60,15 @@ for key in ("time", "solid_amount", "strain", "free_energy", "density"):
     worst = max(worst, float(np.max(np.abs(a - b) / np.maximum(np.abs(a), 1e-30))))
 expect(len(s1["time"]) == len(r2["time"]) and worst <= 1e-10,
        f"1 vs 2 ranks: the series agree to {worst:.1e} relative (<= 1e-10)")
+
+import re
+out = f"{scratch}/n4_restart"
+common.run(exe, BASE + ["-diffusion_substeps", 4, "-checkpoint_interval", 20, "-ts_max_time", 0.004], out)
+p = common.run(exe, BASE + ["-diffusion_substeps", 4, "-restart", out, "-output", out])
+m = re.search(r"diffusion substeps in (\d+) step attempts \(([0-9.]+) each\)", p.stdout)
+expect("restarted from" in p.stdout and m is not None and int(m.group(1)) > 0
+       and 3.0 <= float(m.group(2)) <= 4.0,
+       f"after a restart the substeps per attempt are this run's: {m.group(0) if m else p.stdout[-300:]!r} (3 to 4)")
 
 p = common.run(exe, BASE + ["-diffusion_substeps", 4, "-ts_type", "rk"], f"{scratch}/rk", check=False)
 lines = [l for l in p.stderr.splitlines() if l.strip()]
