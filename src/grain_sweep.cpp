@@ -227,6 +227,12 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
   constexpr int kActive = 7 * kMaxPhases;
   int active[kActive];
   double pc[1 + kActive], dphi[1 + kActive];
+  // Their φ and h at the 13 cells of the upwind stencil (row t: the cell, then 1 + 4d + {0, 1,
+  // 2, 3} for −1, −2, +1, +2 along d, the sweep's layout), gathered once per cell: the face
+  // reconstructions then read rows instead of searching each cell's ids (bit-identical).
+  std::vector<double> tab_v(13 * static_cast<size_t>(kActive)), tab_h(tab_v.size());
+  std::vector<int> pos(adv.velocity.size(), -1);  // grain id → active index, −1 elsewhere
+  const int row_of[5] = {1, 0, 0, 2, 3};  // offset −2, −1, (0), +1, +2 along d → t − 1 − 4d
   PairTable pairs;
   CellPhases ph, nb;
   PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
@@ -253,6 +259,26 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
         }
         std::sort(active, active + na);
         na = static_cast<int>(std::unique(active, active + na) - active);
+        for (int q = 0; q < na; ++q) pos[static_cast<size_t>(active[q])] = q;
+        const PetscInt ijk[3] = {i, j, k};
+        auto gather = [&](int t, PetscInt cc) {
+          double* qv = &tab_v[static_cast<size_t>(t) * na];
+          double* qh = &tab_h[static_cast<size_t>(t) * na];
+          for (int a = 0; a < na; ++a) qv[a] = 0.0, qh[a] = 0.0;
+          const PetscInt r = w->ring_index(cc);
+          const int* id = w->ids_at(r);
+          const double* hv = w->h_at(r);
+          const PetscScalar* uq = u + cc * dof;
+          for (int e = 0, n = w->ring[r].n; e < n; ++e) {
+            const int a = pos[static_cast<size_t>(id[e])];
+            if (a >= 0) qv[a] = uq[e], qh[a] = hv[e];
+          }
+        };
+        gather(0, c);
+        for (int d = 0; d < g.dim; ++d)
+          for (int o = -2; o <= 2; ++o)
+            if (o != 0 && ijk[d] + o >= 0 && ijk[d] + o < g.N[d])
+              gather(1 + 4 * d + row_of[o + 2], c + o * st.stride(d));
         int nc = 1;
         double dcs = 0, mn = 0;
         pc[0] = dc.phi_v;
@@ -260,16 +286,40 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
         for (int q = 0; q < na; ++q) {
           const int gr = active[q];
           pc[nc] = value_of(g, uc, gr);
-          double div_phi, div_h;
-          advective_divergence_pair(
-              g, b, st, adv, gr, [&](PetscInt cc) { return w->value(cc, u + cc * dof, gr); },
-              [&](PetscInt cc) { return w->h(cc, gr); },
-              i, j, k, &div_phi, &div_h);
-          dphi[nc] = -div_phi;
+          // advective_divergence_pair's faces, order and arithmetic, on the rows.
+          auto T = [&](const std::vector<double>& tab, int d, int o) {
+            return tab[static_cast<size_t>(o == 0 ? 0 : 1 + 4 * d + row_of[o + 2]) * na + q];
+          };
+          const double* v = adv.v(gr);
+          double d1 = 0, d2 = 0;
+          for (int d = 0; d < g.dim; ++d) {
+            const double vf = v[d];
+            for (int side = -1; side <= 1; side += 2) {
+              const PetscInt nb_index = ijk[d] + side;
+              if (nb_index < 0 || nb_index >= g.N[d]) continue;
+              if (vf == 0.0) continue;
+              const int lo = side < 0 ? -1 : 0, hi = side < 0 ? 0 : 1;  // offsets along d
+              const PetscInt lo_idx = ijk[d] + lo;
+              double f1, f2;
+              if (vf > 0) {
+                const bool has = lo_idx - 1 >= 0;
+                f1 = face_value(has ? T(tab_v, d, lo - 1) : 0.0, T(tab_v, d, lo), T(tab_v, d, hi), has, adv.limiter);
+                f2 = face_value(has ? T(tab_h, d, lo - 1) : 0.0, T(tab_h, d, lo), T(tab_h, d, hi), has, adv.limiter);
+              } else {
+                const bool has = lo_idx + 2 < g.N[d];
+                f1 = face_value(has ? T(tab_v, d, hi + 1) : 0.0, T(tab_v, d, hi), T(tab_v, d, lo), has, adv.limiter);
+                f2 = face_value(has ? T(tab_h, d, hi + 1) : 0.0, T(tab_h, d, hi), T(tab_h, d, lo), has, adv.limiter);
+              }
+              d1 += side * vf * f1;
+              d2 += side * vf * f2;
+            }
+          }
+          dphi[nc] = -(d1 / g.dx);
           mn += dphi[nc];
-          dcs -= div_h;
+          dcs -= d2 / g.dx;
           ++nc;
         }
+        for (int q = 0; q < na; ++q) pos[static_cast<size_t>(active[q])] = -1;
         if (na + (vapour ? 1 : 0) >= 2) {
           mn = (!vapour && nc > 1) ? mn / (nc - 1) : 0.0;
           for (int a = 1; a < nc; ++a) {
