@@ -58,7 +58,8 @@ run() {  # n R model
   if reached "$dir"; then echo "done already: $dir"; return; fi
   if [ -f "$dir/checkpoint.latest" ]; then start="-restart $dir"; else start="-output_clear"; fi
   cloud=$(packing "$1")
-  mpirun --oversubscribe -n "$ranks" "$build/pfsinter" -scene packing -packing "$cloud" -radius "$2" \
+  # --bind-to none: Open MPI binds a 1-rank job to core 0, so the two queues shared one core.
+  mpirun --oversubscribe --bind-to none -n "$ranks" "$build/pfsinter" -scene packing -packing "$cloud" -radius "$2" \
     -model "$3" -diffusion_substeps "$substeps" -ts_max_time "$t_end" -series_interval 25 -output_interval 1000000 -coord_margin "$(margin "$2")" \
     -monitor_interval 100 -checkpoint_interval 200 -output "$dir" $start >> "$dir.log" 2>&1 ||
     echo "run $1 R=$2 $3 failed (see $dir.log)"

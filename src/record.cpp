@@ -230,7 +230,10 @@ PetscErrorCode stepper_record_now(Stepper* s, Vec U, PetscInt step, double t, bo
 PetscErrorCode stepper_summary(const Stepper& s, double wall) {
   PetscFunctionBeginUser;
   MPI_Comm comm = PetscObjectComm((PetscObject)s.ts);
-  const double solve = s.time_lsqr + s.time_linear, gb = s.time_motion - solve;
+  // This run's share of the counters a restart carries over (Stepper::at_start).
+  const double lsqr = s.time_lsqr - s.at_start.time_lsqr, linear = s.time_linear - s.at_start.time_linear;
+  const long long iterations = static_cast<long long>(s.lsqr_iterations - s.at_start.lsqr_iterations);
+  const double solve = lsqr + linear, gb = s.time_motion - solve;
   auto pct = [&](double x) { return wall > 0 ? 100 * x / wall : 0.0; };
   PetscCall(PetscPrintf(comm,
                         "pfsinter: wall time %.2f s: fields %.2f s (%.0f %%), grain velocities "
@@ -239,7 +242,7 @@ PetscErrorCode stepper_summary(const Stepper& s, double wall) {
                         wall, s.time_fields, pct(s.time_fields), s.time_motion, pct(s.time_motion),
                         gb, solve, s.time_output, pct(s.time_output)));
   if (s.substeps.active()) {
-    const unsigned long long attempts = s.rhs_calls - s.rhs_calls_start;  // of this run
+    const unsigned long long attempts = s.rhs_calls - s.at_start.rhs_calls;
     PetscCall(PetscPrintf(comm,
                           "pfsinter: -diffusion_substeps %d: %.0f diffusion substeps in %llu step "
                           "attempts (%.2f each)\n",
@@ -266,9 +269,9 @@ PetscErrorCode stepper_summary(const Stepper& s, double wall) {
   const DisplacementMethod m = s.motion->params().displacement;
   if (m == DisplacementMethod::Lsqr)
     PetscCall(PetscPrintf(comm, "pfsinter: contact solve: LSQR %.3g s, %lld iterations\n",
-                          s.time_lsqr, static_cast<long long>(s.lsqr_iterations)));
+                          lsqr, iterations));
   else if (m == DisplacementMethod::Linear)
-    PetscCall(PetscPrintf(comm, "pfsinter: contact solve: linear fit %.3g s\n", s.time_linear));
+    PetscCall(PetscPrintf(comm, "pfsinter: contact solve: linear fit %.3g s\n", linear));
   else {
     // One line to paste: the RRMSE of the linear fit against LSQR per dimension, max over the
     // run and at the last update ("undefined" where LSQR's range is round-off), and both times.
@@ -287,8 +290,7 @@ PetscErrorCode stepper_summary(const Stepper& s, double wall) {
     PetscCall(PetscPrintf(comm,
                           "pfsinter: LSQR vs linear fit: RRMSE %s; LSQR %.3g s (%lld iterations), "
                           "linear fit %.3g s\n",
-                          dims.c_str(), s.time_lsqr, static_cast<long long>(s.lsqr_iterations),
-                          s.time_linear));
+                          dims.c_str(), lsqr, iterations, linear));
   }
   PetscFunctionReturn(0);
 }

@@ -115,7 +115,7 @@ PetscErrorCode simulate(int* exit_code) {
     PetscCall(TSSetTime(st.ts, t));
     PetscCall(TSSetStepNumber(st.ts, step));
     st.restarted = true;
-    st.rhs_calls_start = st.rhs_calls;  // the summary's per-attempt counts are this run's
+    st.at_start = {st.rhs_calls, st.time_lsqr, st.time_linear, st.lsqr_iterations};
     PetscCall(PetscPrintf(comm, "pfsinter: restarted from %s at step %lld, t = %.6g\n",
                           p.run.restart.c_str(), static_cast<long long>(step), t));
   }

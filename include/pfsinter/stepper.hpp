@@ -64,7 +64,6 @@ struct Stepper {
   StepReductions trial;           // of the step just swept
   DiffusionSubsteps substeps;     // -diffusion_substeps > 1: the sub-cycled μ diffusion
   double substeps_done = 0;       // diffusion substeps taken (all attempts of this run)
-  unsigned long long rhs_calls_start = 0;  // rhs_calls at the start of this run (a restart's)
   // Cells listing more than N_max grains (issue 14): the fused step drops the smallest (their
   // Σ φ dV in `dropped`), the general path's relist leaves candidates out (`relist_short`).
   double dropped = 0, overflow_cells = 0, relist_short = 0;
@@ -89,6 +88,13 @@ struct Stepper {
   // -displacement both the largest RRMSE per dimension (NaN where it is undefined throughout).
   double time_lsqr = 0, time_linear = 0;
   PetscInt lsqr_iterations = 0;
+  // The counters a checkpoint carries over, as this run found them (0, or a restart's): the
+  // end-of-run summary reports this run's share, the time series the cumulative values.
+  struct Counters {
+    unsigned long long rhs_calls = 0;
+    double time_lsqr = 0, time_linear = 0;
+    PetscInt lsqr_iterations = 0;
+  } at_start;
   std::array<double, 3> rrmse_max = {NAN, NAN, NAN};
   // Touching pairs at the last series row, to log contacts that open or close.
   std::vector<std::pair<PetscInt, PetscInt>> contact_pairs;

@@ -69,6 +69,13 @@ m = re.search(r"diffusion substeps in (\d+) step attempts \(([0-9.]+) each\)", p
 expect("restarted from" in p.stdout and m is not None and int(m.group(1)) > 0
        and 3.0 <= float(m.group(2)) <= 4.0,
        f"after a restart the substeps per attempt are this run's: {m.group(0) if m else p.stdout[-300:]!r} (3 to 4)")
+# The contact solve's time and iterations are checkpointed for the series; the summary gives
+# this run's share: fewer iterations than the whole run from t = 0, GB integrals not negative.
+its = lambda text: int(re.search(r"contact solve: LSQR \S+ s, (\d+) iterations", text).group(1))
+gb = float(re.search(r"GB integrals (\S+) s", p.stdout).group(1))
+expect(0 < its(p.stdout) < its(p1.stdout) and gb >= 0,
+       f"the restarted run's summary is its own: {its(p.stdout)} LSQR iterations against {its(p1.stdout)} "
+       f"from t = 0, GB integrals {gb} s >= 0")
 
 p = common.run(exe, BASE + ["-diffusion_substeps", 4, "-ts_type", "rk"], f"{scratch}/rk", check=False)
 lines = [l for l in p.stderr.splitlines() if l.strip()]
