@@ -10,7 +10,10 @@ cells, ranks and wall time (summed over restarts), density at the start and the 
 change, and the label-field contacts and coordination at the start and the end, and the
 inner box's linear shrinkage
 (box_strain); then, at the earliest time every run reached, each run's density change and box
-strain (the sizes compared at one time). Figures: IMG_DIR/PREFIX_density.png,
+strain (the sizes compared at one time); then, per model and radius with two or more sizes,
+the density change and box strain of each size at five times up to the latest time all its
+sizes reached, and their spread (largest less smallest, over the mean's magnitude): the size
+dependence. Figures: IMG_DIR/PREFIX_density.png, PREFIX_density_change.png,
 PREFIX_box_strain.png and PREFIX_coordination.png (PREFIX default size_study).
 """
 import glob
@@ -116,6 +119,46 @@ def at_common_time(found):
         print(f"| {n} | {r or '?'} | {LABEL[model]} | {d:+.4f} | {100 * e:+.2f} % |")
 
 
+def spread(values):
+    """(max − min) / |mean| of a list: how far the sizes disagree (nan for a zero mean)."""
+    v = np.asarray(values, dtype=float)
+    m = abs(float(np.mean(v)))
+    return float(np.max(v) - np.min(v)) / m if m > 0 else float("nan")
+
+
+def size_dependence(found, times=5):
+    """Per (radius, model) with two or more sizes: density change and box strain of every size
+    at `times` times evenly up to the latest time all of them reached, and their spread.
+    Returns {(R, model): [(t, {n: (density change, box strain)}, spread Δρ, spread strain)]}."""
+    groups = {}
+    for (n, r, model), s in found.items():
+        groups.setdefault((r, model), {})[n] = s
+    out = {}
+    for key, by_n in groups.items():
+        if len(by_n) < 2:
+            continue
+        tc = min(s["time"][-1] for s in by_n.values())
+        rows = []
+        for t in np.linspace(tc / times, tc, times):
+            at = {n: (float(np.interp(t, s["time"], s["density"]) - s["density"][0]),
+                      float(np.interp(t, s["time"], s["box_strain"]))) for n, s in sorted(by_n.items())}
+            rows.append((float(t), at, spread([v[0] for v in at.values()]), spread([v[1] for v in at.values()])))
+        out[key] = rows
+    return out
+
+
+def print_size_dependence(found):
+    for (r, model), rows in size_dependence(found).items():
+        sizes = list(rows[0][1])
+        print(f"\n{LABEL[model]}, R = {r or '?'}: density change / box strain by size, and the spread "
+              "between sizes ((max − min) / |mean|):\n")
+        print("| t | " + " | ".join(f"{n} grains" for n in sizes) + " | spread Δρ | spread strain |")
+        print("|---|" + "---|" * (len(sizes) + 2))
+        for t, at, sd, se in rows:
+            print(f"| {t:.4g} | " + " | ".join(f"{d:+.4f} / {100 * e:+.2f} %" for d, e in at.values())
+                  + f" | {100 * sd:.0f} % | {100 * se:.0f} % |")
+
+
 def finish(fig, ax, xlabel, ylabel, path):
     """Labels, legend, and the figure written atomically (pfsinter.figures.save)."""
     ax.set_xlabel(xlabel)
@@ -133,6 +176,12 @@ def plot(found, img_dir, prefix):
         ax.plot(s["time"], s["density"], STYLE[model], color=c, label=name(n, r, model))
     finish(fig, ax, "time [t0]", "density (solid volume / bounding box)",
            os.path.join(img_dir, f"{prefix}_density.png"))
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for (n, r, model), s in found.items():
+        ax.plot(s["time"], s["density"] - s["density"][0], STYLE[model], color=colours[(n, r)],
+                label=name(n, r, model))
+    finish(fig, ax, "time [t0]", "density change since t = 0",
+           os.path.join(img_dir, f"{prefix}_density_change.png"))
     fig, ax = plt.subplots(figsize=(6, 4))
     for (n, r, model), s in found.items():
         ax.plot(s["time"], 100 * s["box_strain"], STYLE[model], color=colours[(n, r)], label=name(n, r, model))
@@ -162,8 +211,10 @@ def main():
         sys.exit(f"plot_size_study: no runs <n>[_r<R>]_<model>/timeseries.csv in {out_dir}")
     table(found)
     at_common_time(found)
+    print_size_dependence(found)
     plot(found, img_dir, prefix)
-    print(f"figures: {img_dir}/{prefix}_density.png, {img_dir}/{prefix}_box_strain.png, "
+    print(f"figures: {img_dir}/{prefix}_density.png, {img_dir}/{prefix}_density_change.png, "
+          f"{img_dir}/{prefix}_box_strain.png, "
           f"{img_dir}/{prefix}_coordination.png")
 
 

@@ -314,6 +314,19 @@ with open(log, "w") as f:
             "pfsinter: restarted from x at step 1400\n"
             "pfsinter: memory: about 884 MB estimated for 2 ranks (244 B per cell)\n")
 expect(plot_size_study.ranks_of(log) == "1, 2", f"size study: ranks of the segments {plot_size_study.ranks_of(log)}")
+# Size dependence: two sizes of one model with known linear curves (Δρ = a t, strain = −b t),
+# one run alone (no comparison), times up to the shorter run's end.
+def fake(a, b, t_end, rho0=0.4):
+    t = np.linspace(0, t_end, 21)
+    return {"time": t, "density": rho0 + a * t, "box_strain": -b * t}
+sd = plot_size_study.size_dependence({(50, 8, "mdi"): fake(2.0, 1.0, 0.04), (100, 8, "mdi"): fake(3.0, 1.0, 0.02, 0.45),
+                                      (50, 8, "do"): fake(1.0, 0.0, 0.04)}, times=4)
+rows = sd.get((8, "mdi"), [])
+expect(list(sd) == [(8, "mdi")] and len(rows) == 4 and abs(rows[-1][0] - 0.02) < 1e-12
+       and abs(rows[-1][1][50][0] - 0.04) < 1e-12 and abs(rows[-1][1][100][0] - 0.06) < 1e-12
+       and abs(rows[-1][2] - 0.4) < 1e-12 and rows[-1][3] == 0.0 and abs(rows[0][0] - 0.005) < 1e-12,
+       f"size study: density change 0.04 / 0.06 at t = 0.02 (the shorter run's end), spread 0.02 / 0.05 = 40 %, "
+       f"equal strains spread 0 ({rows[-1] if rows else None})")
 # --- plot_resolution_study.py: the table and the differences against the reference ---
 res = os.path.join(scratch, "resolution")
 t = np.linspace(0, 0.01, 11)
