@@ -7,14 +7,16 @@ usage: /usr/bin/python3 python/plot_size_study.py OUT_DIR [IMG_DIR [PREFIX]]
 OUT_DIR holds runs named <n>_<model> or <n>_r<R>_<model> (n grains, R the radius in voxels;
 model mdi, advmu or do). Prints one markdown row per run: how far it got (steps, time), its
 cells, ranks and wall time (summed over restarts), density at the start and the end, its
-change, and the label-field contacts and coordination at the start and the end, and the
-inner box's linear shrinkage
-(box_strain); then, at the earliest time every run reached, each run's density change and box
-strain (the sizes compared at one time); then, per model and radius with two or more sizes,
-the density change and box strain of each size at five times up to the latest time all its
-sizes reached, and their spread (largest less smallest, over the mean's magnitude): the size
-dependence. Figures: IMG_DIR/PREFIX_density.png, PREFIX_density_change.png,
-PREFIX_box_strain.png and PREFIX_coordination.png (PREFIX default size_study).
+change, the linear shrinkage of the density's bounding box (box_strain), the interior strain
+(from the run's grains.csv, where it has one: the grain centres 2 radii or more inside the
+green body, pfsinter.grains.interior_strain, with their count), and the label-field contacts
+and coordination at the start and the end; then, at the earliest time every run reached, each
+run's density change, box strain and interior strain (the sizes compared at one time); then,
+per model and radius with two or more sizes, the three of each size at five times up to the
+latest time all its sizes reached, and their spread (largest less smallest, over the mean's
+magnitude): the size dependence. Figures: IMG_DIR/PREFIX_density.png,
+PREFIX_density_change.png, PREFIX_box_strain.png, PREFIX_interior_strain.png and
+PREFIX_coordination.png (PREFIX default size_study).
 """
 import glob
 import os
@@ -30,8 +32,10 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from pfsinter import read_series  # noqa: E402
 from pfsinter.figures import save  # noqa: E402
+from pfsinter.grains import interior_strain, read_grains  # noqa: E402
 from pfsinter.measures import german_coordination  # noqa: E402
 
+INTERIOR_MARGIN = 2.0  # radii: the outer particle layer is left out
 LABEL = {"mdi": "MDi", "advmu": "ADV-μ", "do": "DO"}
 STYLE = {"mdi": "-", "advmu": "--", "do": ":"}
 
@@ -84,8 +88,23 @@ def runs(out_dir):
             if s and len(s["time"]) > 0:
                 s["cells"] = cells_of(d + ".log")
                 s["ranks"] = ranks_of(d + ".log")
+                g = os.path.join(d, "grains.csv")
+                if os.path.isfile(g):
+                    s["interior"] = interior_strain(read_grains(g), INTERIOR_MARGIN)
                 found[(int(m.group(1)), int(m.group(2)) if m.group(2) else None, m.group(3))] = s
     return dict(sorted(found.items(), key=lambda kv: (kv[0][1] or 0, kv[0][0], kv[0][2])))
+
+
+def interior_at(s, t):
+    """A run's interior strain at time t (interpolated; nan without grains.csv)."""
+    if "interior" not in s:
+        return float("nan")
+    ts, e, _ = s["interior"]
+    return float(np.interp(t, ts, e))
+
+
+def pct(v):
+    return "–" if not np.isfinite(v) else f"{100 * v:+.2f} %"
 
 
 def name(n, r, model):
@@ -94,29 +113,33 @@ def name(n, r, model):
 
 def table(found):
     print("| grains | R | model | cells | steps | time reached | ranks | wall [s] | density t=0 | density end | "
-          "change | box strain end | contacts t=0 → end | coordination t=0 → end (inner grains) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "change | box strain end | interior strain end (grains) | contacts t=0 → end | "
+          "coordination t=0 → end (inner grains) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for (n, r, model), s in found.items():
         d0, d1 = s["density"][0], s["density"][-1]
         cells = f"{s['cells']:.3g}" if s["cells"] else "?"
         wall = total_wall(s["wall_seconds"]) if "wall_seconds" in s else float("nan")
+        inner = f"{pct(s['interior'][1][-1])} ({int(s['interior'][2][-1])})" if "interior" in s else "–"
         print(f"| {n} | {r or '?'} | {LABEL[model]} | {cells} | {int(s['step'][-1])} | {s['time'][-1]:.4g} | "
               f"{s['ranks']} | {wall:.0f} | {d0:.4f} | {d1:.4f} | {d1 - d0:+.4f} | {100 * s['box_strain'][-1]:+.2f} % | "
+              f"{inner} | "
               f"{int(s['contacts'][0])} → "
               f"{int(s['contacts'][-1])} | {s['coordination'][0]:.2f} → {s['coordination'][-1]:.2f} "
               f"({int(s['coord_grains'][-1])}) |")
 
 
 def at_common_time(found):
-    """Each run's density change and box strain at the earliest end time of all runs."""
+    """Each run's density change, box strain and interior strain at the earliest end time of
+    all runs."""
     tc = min(s["time"][-1] for s in found.values())
     print(f"\nAt t = {tc:.4g}, the time every run reached:\n")
-    print("| grains | R | model | density change | box strain |")
-    print("|---|---|---|---|---|")
+    print("| grains | R | model | density change | box strain | interior strain |")
+    print("|---|---|---|---|---|---|")
     for (n, r, model), s in found.items():
         d = np.interp(tc, s["time"], s["density"]) - s["density"][0]
         e = np.interp(tc, s["time"], s["box_strain"])
-        print(f"| {n} | {r or '?'} | {LABEL[model]} | {d:+.4f} | {100 * e:+.2f} % |")
+        print(f"| {n} | {r or '?'} | {LABEL[model]} | {d:+.4f} | {100 * e:+.2f} % | {pct(interior_at(s, tc))} |")
 
 
 def spread(values):
@@ -127,9 +150,10 @@ def spread(values):
 
 
 def size_dependence(found, times=5):
-    """Per (radius, model) with two or more sizes: density change and box strain of every size
-    at `times` times evenly up to the latest time all of them reached, and their spread.
-    Returns {(R, model): [(t, {n: (density change, box strain)}, spread Δρ, spread strain)]}."""
+    """Per (radius, model) with two or more sizes: density change, box strain and interior
+    strain (nan without grains.csv) of every size at `times` times evenly up to the latest time
+    all of them reached, and their spread. Returns {(R, model): [(t, {n: (density change, box
+    strain, interior strain)}, spread Δρ, spread box strain, spread interior strain)]}."""
     groups = {}
     for (n, r, model), s in found.items():
         groups.setdefault((r, model), {})[n] = s
@@ -141,8 +165,9 @@ def size_dependence(found, times=5):
         rows = []
         for t in np.linspace(tc / times, tc, times):
             at = {n: (float(np.interp(t, s["time"], s["density"]) - s["density"][0]),
-                      float(np.interp(t, s["time"], s["box_strain"]))) for n, s in sorted(by_n.items())}
-            rows.append((float(t), at, spread([v[0] for v in at.values()]), spread([v[1] for v in at.values()])))
+                      float(np.interp(t, s["time"], s["box_strain"])), interior_at(s, t))
+                  for n, s in sorted(by_n.items())}
+            rows.append((float(t), at, *(spread([v[k] for v in at.values()]) for k in range(3))))
         out[key] = rows
     return out
 
@@ -150,13 +175,13 @@ def size_dependence(found, times=5):
 def print_size_dependence(found):
     for (r, model), rows in size_dependence(found).items():
         sizes = list(rows[0][1])
-        print(f"\n{LABEL[model]}, R = {r or '?'}: density change / box strain by size, and the spread "
-              "between sizes ((max − min) / |mean|):\n")
-        print("| t | " + " | ".join(f"{n} grains" for n in sizes) + " | spread Δρ | spread strain |")
-        print("|---|" + "---|" * (len(sizes) + 2))
-        for t, at, sd, se in rows:
-            print(f"| {t:.4g} | " + " | ".join(f"{d:+.4f} / {100 * e:+.2f} %" for d, e in at.values())
-                  + f" | {100 * sd:.0f} % | {100 * se:.0f} % |")
+        print(f"\n{LABEL[model]}, R = {r or '?'}: density change / box strain / interior strain by size, "
+              "and the spread between sizes ((max − min) / |mean|):\n")
+        print("| t | " + " | ".join(f"{n} grains" for n in sizes) + " | spread Δρ | spread box | spread interior |")
+        print("|---|" + "---|" * (len(sizes) + 3))
+        for t, at, sd, se, si in rows:
+            print(f"| {t:.4g} | " + " | ".join(f"{d:+.4f} / {100 * e:+.2f} % / {pct(i)}" for d, e, i in at.values())
+                  + " | " + " | ".join("–" if not np.isfinite(v) else f"{100 * v:.0f} %" for v in (sd, se, si)) + " |")
 
 
 def finish(fig, ax, xlabel, ylabel, path):
@@ -185,8 +210,15 @@ def plot(found, img_dir, prefix):
     fig, ax = plt.subplots(figsize=(6, 4))
     for (n, r, model), s in found.items():
         ax.plot(s["time"], 100 * s["box_strain"], STYLE[model], color=colours[(n, r)], label=name(n, r, model))
-    finish(fig, ax, "time [t0]", "inner box strain (V/V0)^(1/3) - 1 [%]",
+    finish(fig, ax, "time [t0]", "bounding-box strain (V/V0)^(1/3) - 1 [%]",
            os.path.join(img_dir, f"{prefix}_box_strain.png"))
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for (n, r, model), s in found.items():
+        if "interior" in s:
+            ts, e, _ = s["interior"]
+            ax.plot(ts, 100 * e, STYLE[model], color=colours[(n, r)], label=name(n, r, model))
+    finish(fig, ax, "time [t0]", f"interior strain (centres ≥ {INTERIOR_MARGIN:g} radii inside) [%]",
+           os.path.join(img_dir, f"{prefix}_interior_strain.png"))
     fig, ax = plt.subplots(figsize=(6, 4))
     dens = []
     for (n, r, model), s in found.items():
@@ -214,7 +246,7 @@ def main():
     print_size_dependence(found)
     plot(found, img_dir, prefix)
     print(f"figures: {img_dir}/{prefix}_density.png, {img_dir}/{prefix}_density_change.png, "
-          f"{img_dir}/{prefix}_box_strain.png, "
+          f"{img_dir}/{prefix}_box_strain.png, {img_dir}/{prefix}_interior_strain.png, "
           f"{img_dir}/{prefix}_coordination.png")
 
 

@@ -1,6 +1,6 @@
 """The per-grain table grains.csv (columns time,id,x,y,z,vx,vy,vz,mass,contacts; one row per
-grain and output time, written once grain motion is on): velocity profile and the strain of
-the end grains."""
+grain and output time, written once grain motion is on): velocity profile, the strain of
+the end grains and the linear shrinkage of a packing's interior."""
 import csv
 
 import numpy as np
@@ -68,3 +68,46 @@ def end_strain(table):
         L.append(np.sqrt(sum((q[0] - p[0]) ** 2 for p, q in zip(pa, pb))))
     L = np.array(L)
     return ts, L / L[0] - 1.0
+
+
+def equivalent_radius(table):
+    """Mean volume-equivalent radius of the grains at the first output time (3D: the mass is a
+    volume; 2D, all z equal: an area)."""
+    ts = times(table)
+    m = table["time"] == ts[0]
+    v = float(np.mean(table["mass"][m]))
+    flat = np.ptp(table["z"][m]) == 0
+    return float(np.sqrt(v / np.pi)) if flat else float((3 * v / (4 * np.pi)) ** (1 / 3))
+
+
+def interior_strain(table, margin=2.0):
+    """(times, e, n): the linear shrinkage of a packing's interior from its grain centres. The
+    interior grains are those whose first barycentre lies `margin` mean radii (equivalent_radius)
+    or more inside the green body's box (the barycentres' box grown by one radius), so the outer
+    layer, which the bounding-box density and strain feel, is left out. e is the isotropic
+    least-squares scale of their barycentres about their mean against the first time, less 1;
+    n the interior grains present (e is nan below 2)."""
+    ts = times(table)
+    r = equivalent_radius(table)
+    m0 = table["time"] == ts[0]
+    x0 = np.stack([table[c][m0] for c in ("x", "y", "z")], axis=1)
+    lo, hi = x0.min(axis=0) + (margin - 1) * r, x0.max(axis=0) - (margin - 1) * r
+    flat = np.ptp(x0[:, 2]) == 0
+    dims = slice(0, 2) if flat else slice(0, 3)
+    inside = np.all((x0[:, dims] >= lo[dims]) & (x0[:, dims] <= hi[dims]), axis=1)
+    start = {int(i): p for i, p in zip(table["id"][m0][inside], x0[inside])}
+    e, n = [], []
+    for t in ts:
+        m = table["time"] == t
+        now = {int(i): np.array([table[c][m][k] for c in ("x", "y", "z")])
+               for k, i in enumerate(table["id"][m]) if int(i) in start}
+        n.append(len(now))
+        if len(now) < 2:
+            e.append(np.nan)
+            continue
+        a = np.array([start[i] for i in now])
+        b = np.array([now[i] for i in now])
+        a -= a.mean(axis=0)
+        b -= b.mean(axis=0)
+        e.append(float(np.sum(a * b) / np.sum(a * a)) - 1.0)
+    return ts, np.array(e), np.array(n)

@@ -114,6 +114,35 @@ try:
 except ValueError as err:
     expect("bad_grains.csv:3" in str(err) and "oops" in str(err), f"malformed grains.csv: {err}")
 
+# Interior strain: a 5x5x5 lattice of unit-volume grains at spacing 2 about (5, 5, 5), its
+# 3x3x3 core scaled by 1 + s(t), the outer layer pushed out by 0.3 instead (the surface effect
+# the measure leaves out); one core grain vanishes at the last time. At margin 2 radii
+# (r = (3/(4π))^(1/3) = 0.62) the core's 27 grains are inside (centres 2 from the lattice's
+# faces ≥ (2 − 1)·r), the outer 98 are not.
+r_eq = (3 / (4 * np.pi)) ** (1 / 3)
+lines = ["time,id,x,y,z,vx,vy,vz,mass,contacts"]
+for t, s in ((0.0, 0.0), (0.5, -0.02), (1.0, -0.05)):
+    for gid, (i, j, k) in enumerate(np.ndindex(5, 5, 5)):
+        p = 5 + 2 * (np.array([i, j, k]) - 2.0)
+        core = max(abs(i - 2), abs(j - 2), abs(k - 2)) < 2
+        if t == 1.0 and gid == 31:  # a core grain (1, 1, 1) gone
+            continue
+        q = 5 + (p - 5) * (1 + s) if core else p + 0.3 * t * np.sign(p - 5)
+        lines.append(f"{t},{gid}," + ",".join(f"{v:.15g}" for v in q) + ",0,0,0,1,6")
+lattice = os.path.join(scratch, "lattice_grains.csv")
+with open(lattice, "w") as fh:
+    fh.write("\n".join(lines) + "\n")
+table = gr.read_grains(lattice)
+expect(abs(gr.equivalent_radius(table) - r_eq) < 1e-12, "volume-equivalent radius of unit-volume grains")
+ts, e, n = gr.interior_strain(table, margin=2.0)
+expect(np.allclose(e, [0, -0.02, -0.05], atol=1e-12) and list(n) == [27, 27, 26],
+       f"interior strain of the scaled core, outer layer left out: {e}, {n}")
+_, e_all, n_all = gr.interior_strain(table, margin=0.0)
+expect(list(n_all) == [125, 125, 124] and e_all[-1] > -0.05 + 1e-3,
+       f"margin 0 takes the outer layer in, which moves the measure: {e_all}, {n_all}")
+_, e_none, n_none = gr.interior_strain(table, margin=10.0)
+expect(list(n_none) == [0, 0, 0] and np.all(np.isnan(e_none)), "no grain that far inside: nan")
+
 # --- real runs: measures against the program's own diagnostics ---
 small = ["-monitor_interval", "100", "-output_interval", "100"]
 tp = os.path.join(scratch, "tp")
@@ -316,10 +345,15 @@ with open(log, "w") as f:
 expect(plot_size_study.ranks_of(log) == "1, 2", f"size study: ranks of the segments {plot_size_study.ranks_of(log)}")
 # Size dependence: two sizes of one model with known linear curves (Δρ = a t, strain = −b t),
 # one run alone (no comparison), times up to the shorter run's end.
-def fake(a, b, t_end, rho0=0.4):
+def fake(a, b, t_end, rho0=0.4, c=None):
     t = np.linspace(0, t_end, 21)
-    return {"time": t, "density": rho0 + a * t, "box_strain": -b * t}
-sd = plot_size_study.size_dependence({(50, 8, "mdi"): fake(2.0, 1.0, 0.04), (100, 8, "mdi"): fake(3.0, 1.0, 0.02, 0.45),
+    s = {"time": t, "density": rho0 + a * t, "box_strain": -b * t}
+    if c is not None:  # an interior strain −c t, sampled on its own (grains.csv) times
+        ti = np.linspace(0, t_end, 11)
+        s["interior"] = (ti, -c * ti, np.full(ti.size, 10))
+    return s
+sd = plot_size_study.size_dependence({(50, 8, "mdi"): fake(2.0, 1.0, 0.04, c=1.0),
+                                      (100, 8, "mdi"): fake(3.0, 1.0, 0.02, 0.45, c=3.0),
                                       (50, 8, "do"): fake(1.0, 0.0, 0.04)}, times=4)
 rows = sd.get((8, "mdi"), [])
 expect(list(sd) == [(8, "mdi")] and len(rows) == 4 and abs(rows[-1][0] - 0.02) < 1e-12
@@ -327,6 +361,13 @@ expect(list(sd) == [(8, "mdi")] and len(rows) == 4 and abs(rows[-1][0] - 0.02) <
        and abs(rows[-1][2] - 0.4) < 1e-12 and rows[-1][3] == 0.0 and abs(rows[0][0] - 0.005) < 1e-12,
        f"size study: density change 0.04 / 0.06 at t = 0.02 (the shorter run's end), spread 0.02 / 0.05 = 40 %, "
        f"equal strains spread 0 ({rows[-1] if rows else None})")
+expect(abs(rows[-1][1][50][2] + 0.02) < 1e-12 and abs(rows[-1][1][100][2] + 0.06) < 1e-12
+       and abs(rows[-1][4] - 1.0) < 1e-12,
+       f"size study: interior strains -0.02 / -0.06 at t = 0.02, spread 0.04 / 0.04 = 100 % ({rows[-1] if rows else None})")
+sd = plot_size_study.size_dependence({(50, 8, "mdi"): fake(2.0, 1.0, 0.04, c=1.0),
+                                      (100, 8, "mdi"): fake(3.0, 1.0, 0.02, 0.45)}, times=2)
+expect(np.isnan(sd[(8, "mdi")][-1][4]) and np.isnan(sd[(8, "mdi")][-1][1][100][2]),
+       "size study: a size without grains.csv has no interior strain, and no spread of it")
 # --- plot_resolution_study.py: the table and the differences against the reference ---
 res = os.path.join(scratch, "resolution")
 t = np.linspace(0, 0.01, 11)
