@@ -5,8 +5,10 @@
 #   bench/rve_study.sh OUT_DIR [quick|full] [BUILD_DIR]
 # quick: 30, 60 and 120 grains at R = 6 voxels to t = 0.003 (T_END), about 15 min on 2 cores.
 # full:  50, 100, 250, 500 and 1 000 grains and data/packings/1037particles.cloud at R = 8, and
-#        50 and 100 grains at R = 12, to t = 0.08 (T_END): days on 2 cores at today's step
-#        cost (docs/validation.md says how far it got). 0.08, not 0.05: the 50-grain MDi runs
+#        50 and 100 grains at R = 12, to t = 0.08 (T_END). With SUBSTEPS=4 (2 400 steps) one
+#        MDi run on 1 core took 0.6 / 0.9 / 1.7 h for 50 / 100 / 250 grains (2026-12-17, about
+#        420-500 ns per cell and step); 500 and 1 000 grains are about 3.5 and 7 h each
+#        (docs/validation.md says how far the study got). 0.08, not 0.05: the 50-grain MDi runs
 #        gained only 0.090 (R = 8) and 0.082 (R = 12) in density by t = 0.05, and the issue's end
 #        time is where MDi has gained 0.10 (R = 8's rate at 0.05 puts that near t = 0.07).
 # CASES="n:R ..." replaces the mode's list of packings (n grains, or 1037s for the shared packing).
@@ -16,7 +18,7 @@
 # SUBSTEPS=N passes -diffusion_substeps N (default 1: plain Euler; 4 takes ~3.7x longer steps,
 # docs/tradeoff.md; a restart may change it: it is step control, not physics).
 # Each run writes OUT_DIR/<n>_r<R>_<model>/ (timeseries.csv every 25 steps, grains.csv, fields
-# at the start and the end, a checkpoint every 200 steps) and a .log;
+# at the start and the end, interior.csv from them, a checkpoint every 200 steps) and a .log;
 # /usr/bin/python3 python/plot_size_study.py OUT_DIR IMG_DIR rve_study makes the table and the
 # figures of docs/validation.md.
 set -eu
@@ -62,7 +64,10 @@ run() {  # n R model
   mpirun --oversubscribe --bind-to none -n "$ranks" "$build/pfsinter" -scene packing -packing "$cloud" -radius "$2" \
     -model "$3" -diffusion_substeps "$substeps" -ts_max_time "$t_end" -series_interval 25 -output_interval 1000000 -coord_margin "$(margin "$2")" \
     -monitor_interval 100 -checkpoint_interval 200 -output "$dir" $start >> "$dir.log" 2>&1 ||
-    echo "run $1 R=$2 $3 failed (see $dir.log)"
+    { echo "run $1 R=$2 $3 failed (see $dir.log)"; return; }
+  # The interior density of the first and last frames (interior.csv, read by plot_size_study.py).
+  /usr/bin/python3 "$here/python/interior_density.py" "$dir" >> "$dir.log" 2>&1 ||
+    echo "interior density of $dir failed (see $dir.log)"
 }
 
 # The packings first (one writer each), then the two queues.

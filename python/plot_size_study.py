@@ -9,7 +9,9 @@ model mdi, advmu or do). Prints one markdown row per run: how far it got (steps,
 cells, ranks and wall time (summed over restarts), density at the start and the end, its
 change, the linear shrinkage of the density's bounding box (box_strain), the interior strain
 (from the run's grains.csv, where it has one: the grain centres 2 radii or more inside the
-green body, pfsinter.grains.interior_strain, with their count), and the label-field contacts
+green body, pfsinter.grains.interior_strain, with their count), the interior density at the
+start and the end (from the run's interior.csv, where python/interior_density.py wrote one), and
+the label-field contacts
 and coordination at the start and the end; then, at the earliest time every run reached, each
 run's density change, box strain and interior strain (the sizes compared at one time); then,
 per model and radius with two or more sizes, the three of each size at five times up to the
@@ -91,6 +93,9 @@ def runs(out_dir):
                 g = os.path.join(d, "grains.csv")
                 if os.path.isfile(g):
                     s["interior"] = interior_strain(read_grains(g), INTERIOR_MARGIN)
+                dens = os.path.join(d, "interior.csv")
+                if os.path.isfile(dens):
+                    s["interior_density"] = read_series(dens)
                 found[(int(m.group(1)), int(m.group(2)) if m.group(2) else None, m.group(3))] = s
     return dict(sorted(found.items(), key=lambda kv: (kv[0][1] or 0, kv[0][0], kv[0][2])))
 
@@ -113,17 +118,22 @@ def name(n, r, model):
 
 def table(found):
     print("| grains | R | model | cells | steps | time reached | ranks | wall [s] | density t=0 | density end | "
-          "change | box strain end | interior strain end (grains) | contacts t=0 → end | "
-          "coordination t=0 → end (inner grains) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "change | box strain end | interior strain end (grains) | interior density t=0 → end | "
+          "contacts t=0 → end | coordination t=0 → end (inner grains) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for (n, r, model), s in found.items():
         d0, d1 = s["density"][0], s["density"][-1]
         cells = f"{s['cells']:.3g}" if s["cells"] else "?"
         wall = total_wall(s["wall_seconds"]) if "wall_seconds" in s else float("nan")
         inner = f"{pct(s['interior'][1][-1])} ({int(s['interior'][2][-1])})" if "interior" in s else "–"
+        di = s.get("interior_density")
+        # the last frame is the run's end only when the run got there (a stopped run has none)
+        ends = di is not None and len(di["time"]) > 1 and abs(di["time"][-1] - s["time"][-1]) < 1e-9
+        idens = (f"{di['interior_density'][0]:.4f} → {di['interior_density'][-1]:.4f}" if ends
+                 else f"{di['interior_density'][0]:.4f} → –" if di is not None else "–")
         print(f"| {n} | {r or '?'} | {LABEL[model]} | {cells} | {int(s['step'][-1])} | {s['time'][-1]:.4g} | "
               f"{s['ranks']} | {wall:.0f} | {d0:.4f} | {d1:.4f} | {d1 - d0:+.4f} | {100 * s['box_strain'][-1]:+.2f} % | "
-              f"{inner} | "
+              f"{inner} | {idens} | "
               f"{int(s['contacts'][0])} → "
               f"{int(s['contacts'][-1])} | {s['coordination'][0]:.2f} → {s['coordination'][-1]:.2f} "
               f"({int(s['coord_grains'][-1])}) |")

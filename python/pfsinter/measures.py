@@ -192,6 +192,23 @@ def density(fields, dx):
     return float(vol / np.prod(hi - lo))
 
 
+def interior_density(fields, dx, margin):
+    """Solid fraction (mean h_S) of the cells whose centres lie inside the solid's bounding box
+    shrunk by `margin` (length units) on every side: the density of a packing's inside, which
+    the pore space of the outer layer leaves out. nan when the shrunk box holds no cell."""
+    lo, hi = solid_bounding_box(fields, dx)
+    hs = solid_weight(fields)
+    keep = np.ones(hs.shape, dtype=bool)
+    for axis in range(hs.ndim):  # array axis 0 is the last coordinate (z, or y in 2D)
+        k = hs.ndim - 1 - axis
+        x = (np.arange(hs.shape[axis]) + 0.5) * dx
+        inside = (x > lo[k] + margin) & (x < hi[k] - margin)
+        shape = [1] * hs.ndim
+        shape[axis] = -1
+        keep &= inside.reshape(shape)
+    return float(hs[keep].mean()) if keep.any() else float("nan")
+
+
 def coordination(fields, dx, margin=0.0):
     """Mean coordination number: contacts per grain, over the grains whose barycentre lies
     inside the solid's bounding box shrunk by `margin` (length units) on every side (MODEL.md

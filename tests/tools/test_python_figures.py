@@ -89,6 +89,18 @@ expect(abs(mean - 24 / 9) < 1e-12 and sorted(per.values()) == [2] * 4 + [3] * 4 
 mean, per = ms.coordination(lat, dx, margin=1.2 * w * dx)
 expect(mean == 4 and len(per) == 1, "shrunk box keeps only the centre grain: N_c = 4")
 expect(abs(ms.german_coordination(0.5) - 4.75) < 1e-12, "German's relation 2 + 11 f²")
+# Interior density: a solid cube (cells 5..14 of 20 per axis) with a vapour hole (cells 9, 10);
+# its box is [5, 15) Δx; 2 Δx inside it the cells 7..12 per axis: 216 cells, 8 of them the hole.
+cube = np.zeros((20, 20, 20), bool)
+cube[5:15, 5:15, 5:15] = True
+cube[9:11, 9:11, 9:11] = False
+cf = sharp([cube])
+expect(abs(ms.interior_density(cf, dx, 2 * dx) - 208 / 216) < 1e-12
+       and abs(ms.interior_density(cf, dx, 1.5 * dx) - 208 / 216) < 1e-12,
+       f"interior density of a holed cube 2 cells in: 208/216 ({ms.interior_density(cf, dx, 2 * dx)})")
+expect(abs(ms.interior_density(cf, dx, 3.2 * dx) - 56 / 64) < 1e-12,
+       f"3.2 cells in: cells 9..10 hole in 8..11: 56/64 ({ms.interior_density(cf, dx, 3.2 * dx)})")
+expect(np.isnan(ms.interior_density(cf, dx, 6 * dx)), "nothing 6 cells inside a 10-cell cube: nan")
 
 # --- grains.csv: velocity profile over X_r and the end-grain strain ---
 gpath = os.path.join(scratch, "grains.csv")
