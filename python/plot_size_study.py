@@ -7,7 +7,9 @@ usage: /usr/bin/python3 python/plot_size_study.py OUT_DIR [IMG_DIR [PREFIX]]
 OUT_DIR holds runs named <n>_<model> or <n>_r<R>_<model> (n grains, R the radius in voxels;
 model mdi, advmu or do). Prints one markdown row per run: how far it got (steps, time), its
 cells, ranks and wall time (summed over restarts), density at the start and the end, its
-change, the linear shrinkage of the density's bounding box (box_strain), the interior strain
+change, the linear shrinkage of the density's bounding box (box_strain), the solid volume
+∫h_S at the end over the start (density ratio times box volume ratio: with c = h_S + χμ conserved
+it grows as μ falls, the vapour's χμ condensing), the interior strain
 (from the run's grains.csv, where it has one: the grain centres 2 radii or more inside the
 green body, pfsinter.grains.interior_strain, with their count), the interior density at the
 start and the end (from the run's interior.csv, where python/interior_density.py wrote one), and
@@ -118,13 +120,14 @@ def name(n, r, model):
 
 def table(found):
     print("| grains | R | model | cells | steps | time reached | ranks | wall [s] | density t=0 | density end | "
-          "change | box strain end | interior strain end (grains) | interior density t=0 → end | "
+          "change | box strain end | solid volume end / t=0 | interior strain end (grains) | interior density t=0 → end | "
           "contacts t=0 → end | coordination t=0 → end (inner grains) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for (n, r, model), s in found.items():
         d0, d1 = s["density"][0], s["density"][-1]
         cells = f"{s['cells']:.3g}" if s["cells"] else "?"
         wall = total_wall(s["wall_seconds"]) if "wall_seconds" in s else float("nan")
+        solid = d1 / d0 * (1 + s["box_strain"][-1]) ** 3
         inner = f"{pct(s['interior'][1][-1])} ({int(s['interior'][2][-1])})" if "interior" in s else "–"
         di = s.get("interior_density")
         # the last frame is the run's end only when the run got there (a stopped run has none)
@@ -133,7 +136,7 @@ def table(found):
                  else f"{di['interior_density'][0]:.4f} → –" if di is not None else "–")
         print(f"| {n} | {r or '?'} | {LABEL[model]} | {cells} | {int(s['step'][-1])} | {s['time'][-1]:.4g} | "
               f"{s['ranks']} | {wall:.0f} | {d0:.4f} | {d1:.4f} | {d1 - d0:+.4f} | {100 * s['box_strain'][-1]:+.2f} % | "
-              f"{inner} | {idens} | "
+              f"{solid:.4f} | {inner} | {idens} | "
               f"{int(s['contacts'][0])} → "
               f"{int(s['contacts'][-1])} | {s['coordination'][0]:.2f} → {s['coordination'][-1]:.2f} "
               f"({int(s['coord_grains'][-1])}) |")
