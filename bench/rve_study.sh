@@ -6,8 +6,8 @@
 # quick: 30, 60 and 120 grains at R = 6 voxels to t = 0.003 (T_END), about 15 min on 2 cores.
 # full:  50, 100, 250, 500 and 1 000 grains and data/packings/1037particles.cloud at R = 8, and
 #        50 and 100 grains at R = 12, to t = 0.08 (T_END). With SUBSTEPS=4 (2 400 steps) one
-#        MDi run on 1 core took 0.6 / 0.9 / 1.7 h for 50 / 100 / 250 grains (2026-12-17, about
-#        420-500 ns per cell and step); 500 and 1 000 grains are about 3.5 and 7 h each
+#        MDi run on 1 core took 0.3 / 0.6 / 1.2 h for 50 / 100 / 250 grains (2026-12-17, 280-500
+#        ns per cell and step); 500 and 1 000 grains are about 2.3 and 4.7 h each
 #        (docs/validation.md says how far the study got). 0.08, not 0.05: the 50-grain MDi runs
 #        gained only 0.090 (R = 8) and 0.082 (R = 12) in density by t = 0.05, and the issue's end
 #        time is where MDi has gained 0.10 (R = 8's rate at 0.05 puts that near t = 0.07).
