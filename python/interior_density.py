@@ -19,17 +19,31 @@ from pfsinter import Run  # noqa: E402
 from pfsinter.measures import density, interior_density, solid_weight  # noqa: E402
 
 
-def equivalent_radius(fields, n_grains, dx):
+def solid_radius(fields, n_grains, dx):
+    """Mean volume-equivalent grain radius from the solid volume ∫h_S of a 3D frame."""
     volume = float(solid_weight(fields).sum()) * dx ** 3
     return (3 * volume / (4 * np.pi * n_grains)) ** (1 / 3)
 
 
+def number(arg, what, default, lowest, inclusive):
+    """A command-line number ≥ (or >) lowest; exits with one line naming it otherwise."""
+    if arg is None:
+        return default
+    try:
+        v = float(arg)
+    except ValueError:
+        v = float("nan")
+    if not np.isfinite(v) or v < lowest or (v == lowest and not inclusive):
+        sys.exit(f"interior_density: {what} '{arg}' must be a number {'≥' if inclusive else '>'} {lowest:g}")
+    return v
+
+
 def main():
-    if len(sys.argv) < 2:
+    if len(sys.argv) < 2 or len(sys.argv) > 4:
         sys.exit(__doc__)
     run_dir = sys.argv[1]
-    margin_radii = float(sys.argv[2]) if len(sys.argv) > 2 else 2.0
-    dx = float(sys.argv[3]) if len(sys.argv) > 3 else 0.1
+    margin_radii = number(sys.argv[2] if len(sys.argv) > 2 else None, "MARGIN_RADII", 2.0, 0.0, True)
+    dx = number(sys.argv[3] if len(sys.argv) > 3 else None, "DX", 0.1, 0.0, False)
     try:
         run = Run(run_dir, dx)
     except FileNotFoundError as err:
@@ -37,7 +51,7 @@ def main():
     first, _ = run.fields(0)
     if first["phi_vapour"].ndim != 3:
         sys.exit(f"interior_density: {run_dir}: a 3D packing run is needed")
-    margin = margin_radii * equivalent_radius(first, int(run.attrs(0)["n_grains"]), dx)
+    margin = margin_radii * solid_radius(first, int(run.attrs(0)["n_grains"]), dx)
     rows = []
     for i, t in enumerate(run.times()):
         f = first if i == 0 else run.fields(i)[0]

@@ -99,8 +99,8 @@ def interior_strain(table, margin=2.0):
     e, n = [], []
     for t in ts:
         m = table["time"] == t
-        now = {int(i): np.array([table[c][m][k] for c in ("x", "y", "z")])
-               for k, i in enumerate(table["id"][m]) if int(i) in start}
+        xyz = np.stack([table[c][m] for c in ("x", "y", "z")], axis=1)
+        now = {int(i): p for i, p in zip(table["id"][m], xyz) if int(i) in start}
         n.append(len(now))
         if len(now) < 2:
             e.append(np.nan)

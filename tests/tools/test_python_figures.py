@@ -101,6 +101,11 @@ expect(abs(ms.interior_density(cf, dx, 2 * dx) - 208 / 216) < 1e-12
 expect(abs(ms.interior_density(cf, dx, 3.2 * dx) - 56 / 64) < 1e-12,
        f"3.2 cells in: cells 9..10 hole in 8..11: 56/64 ({ms.interior_density(cf, dx, 3.2 * dx)})")
 expect(np.isnan(ms.interior_density(cf, dx, 6 * dx)), "nothing 6 cells inside a 10-cell cube: nan")
+for bad, word in ((["x"], "MARGIN_RADII 'x'"), (["-1"], "MARGIN_RADII '-1'"), (["2", "0"], "DX '0'")):
+    p = subprocess.run([sys.executable, os.path.join(HERE, "..", "..", "python", "interior_density.py"), scratch] + bad,
+                       capture_output=True, text=True)
+    expect(p.returncode != 0 and word in p.stderr and len(p.stderr.strip().splitlines()) == 1,
+           f"interior_density.py {' '.join(bad)}: one line naming {word} ({p.stderr.strip()})")
 
 # --- grains.csv: velocity profile over X_r and the end-grain strain ---
 gpath = os.path.join(scratch, "grains.csv")
