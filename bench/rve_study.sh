@@ -15,6 +15,8 @@
 # Resumable: a run whose time series reached T_END is skipped, one with a checkpoint continues
 # from it (-restart; a later T_END extends it), any other starts afresh. Runs go two at a time
 # (MDi on one core, ADV-mu then DO on the other); RANKS=n gives each run n MPI ranks instead.
+# MODELS="mdi do" runs only those models (default "mdi advmu do"; the paper's R = 12 question
+# needs only MDi).
 # SUBSTEPS=N passes -diffusion_substeps N (default 1: plain Euler; 4 takes ~3.7x longer steps,
 # docs/tradeoff.md; a restart may change it: it is step control, not physics).
 # Each run writes OUT_DIR/<n>_r<R>_<model>/ (timeseries.csv every 25 steps, grains.csv, fields
@@ -28,6 +30,11 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 build=${3:-$here/build}
 ranks=${RANKS:-1}
 substeps=${SUBSTEPS:-1}
+models=${MODELS:-mdi advmu do}
+for m in $models; do
+  case "$m" in mdi|advmu|do) ;; *) echo "bench/rve_study.sh: MODELS holds '$m', not mdi, advmu or do" >&2; exit 1 ;; esac
+done
+has() { case " $models " in *" $1 "*) return 0 ;; esac; return 1; }
 # The coordination number is averaged over the grains inside the solid's box shrunk by a margin:
 # the paper's 32 nm is 4 radii at R = 8 (the full mode; 2.67 at R = 12); packings of 30-120
 # grains have no grain 4 radii inside, so the quick mode takes 1 radius.
@@ -72,7 +79,10 @@ run() {  # n R model
 
 # The packings first (one writer each), then the two queues.
 for c in $cases; do packing "${c%%:*}" > /dev/null; done
-(for c in $cases; do run "${c%%:*}" "${c##*:}" mdi; done) &
-(for c in $cases; do run "${c%%:*}" "${c##*:}" advmu; run "${c%%:*}" "${c##*:}" do; done) &
+(for c in $cases; do ! has mdi || run "${c%%:*}" "${c##*:}" mdi; done) &
+(for c in $cases; do
+   ! has advmu || run "${c%%:*}" "${c##*:}" advmu
+   ! has do || run "${c%%:*}" "${c##*:}" do
+ done) &
 wait
 echo "rve study ($mode, t_end $t_end) done: $out"
