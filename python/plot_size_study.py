@@ -18,9 +18,12 @@ and coordination at the start and the end; then, at the earliest time every run 
 run's density change, box strain and interior strain (the sizes compared at one time); then,
 per model and radius with two or more sizes, the three of each size at five times up to the
 latest time all its sizes reached, and their spread (largest less smallest, over the mean's
-magnitude): the size dependence. Figures: IMG_DIR/PREFIX_density.png,
-PREFIX_density_change.png, PREFIX_box_strain.png, PREFIX_interior_strain.png and
-PREFIX_coordination.png (PREFIX default size_study).
+magnitude): the size dependence; then, per model and packing size run at two or more radii,
+the same three of each radius (larger grains densify more slowly?). The common-time table also
+gives the density change at fixed solid volume, ρ₀((1 + box strain)⁻³ − 1): the shrinkage alone,
+without the vapour's condensation. Figures: IMG_DIR/PREFIX_density.png,
+PREFIX_density_change.png, PREFIX_box_strain.png, PREFIX_interior_strain.png,
+PREFIX_coordination.png and, with two radii, PREFIX_radius.png (PREFIX default size_study).
 """
 import glob
 import os
@@ -142,17 +145,24 @@ def table(found):
               f"({int(s['coord_grains'][-1])}) |")
 
 
+def fixed_solid_change(rho0, box_strain):
+    """The density change of a body whose solid volume stays at its start while its bounding box
+    shrinks by box_strain: ρ₀((1 + ε)⁻³ − 1), the dilatometer's density (no condensation)."""
+    return rho0 * ((1.0 + np.asarray(box_strain, dtype=float)) ** -3 - 1.0)
+
+
 def at_common_time(found):
-    """Each run's density change, box strain and interior strain at the earliest end time of
-    all runs."""
+    """Each run's density change, the change at fixed solid volume, box strain and interior
+    strain at the earliest end time of all runs."""
     tc = min(s["time"][-1] for s in found.values())
     print(f"\nAt t = {tc:.4g}, the time every run reached:\n")
-    print("| grains | R | model | density change | box strain | interior strain |")
-    print("|---|---|---|---|---|---|")
+    print("| grains | R | model | density change | at fixed solid volume | box strain | interior strain |")
+    print("|---|---|---|---|---|---|---|")
     for (n, r, model), s in found.items():
         d = np.interp(tc, s["time"], s["density"]) - s["density"][0]
         e = np.interp(tc, s["time"], s["box_strain"])
-        print(f"| {n} | {r or '?'} | {LABEL[model]} | {d:+.4f} | {100 * e:+.2f} % | {pct(interior_at(s, tc))} |")
+        print(f"| {n} | {r or '?'} | {LABEL[model]} | {d:+.4f} | {fixed_solid_change(s['density'][0], e):+.4f} | "
+              f"{100 * e:+.2f} % | {pct(interior_at(s, tc))} |")
 
 
 def spread(values):
@@ -162,39 +172,57 @@ def spread(values):
     return float(np.max(v) - np.min(v)) / m if m > 0 else float("nan")
 
 
-def size_dependence(found, times=5):
-    """Per (radius, model) with two or more sizes: density change, box strain and interior
-    strain (nan without grains.csv) of every size at `times` times evenly up to the latest time
-    all of them reached, and their spread. Returns {(R, model): [(t, {n: (density change, box
-    strain, interior strain)}, spread Δρ, spread box strain, spread interior strain)]}."""
+def dependence(found, group, times=5):
+    """Runs grouped by group(n, R, model) -> (key, member): per key with two or more members,
+    the density change, box strain and interior strain (nan without grains.csv) of every member
+    at `times` times evenly up to the latest time all of them reached, and their spread. Returns
+    {key: [(t, {member: (density change, box strain, interior strain)}, spread Δρ, spread box
+    strain, spread interior strain)]}."""
     groups = {}
     for (n, r, model), s in found.items():
-        groups.setdefault((r, model), {})[n] = s
+        key, member = group(n, r, model)
+        groups.setdefault(key, {})[member] = s
     out = {}
-    for key, by_n in groups.items():
-        if len(by_n) < 2:
+    for key, members in groups.items():
+        if len(members) < 2:
             continue
-        tc = min(s["time"][-1] for s in by_n.values())
+        tc = min(s["time"][-1] for s in members.values())
         rows = []
         for t in np.linspace(tc / times, tc, times):
-            at = {n: (float(np.interp(t, s["time"], s["density"]) - s["density"][0]),
+            at = {m: (float(np.interp(t, s["time"], s["density"]) - s["density"][0]),
                       float(np.interp(t, s["time"], s["box_strain"])), interior_at(s, t))
-                  for n, s in sorted(by_n.items())}
+                  for m, s in sorted(members.items())}
             rows.append((float(t), at, *(spread([v[k] for v in at.values()]) for k in range(3))))
         out[key] = rows
     return out
 
 
+def size_dependence(found, times=5):
+    """Per (radius, model) with two or more packing sizes: {(R, model): rows by size n}."""
+    return dependence(found, lambda n, r, model: ((r, model), n), times)
+
+
+def radius_dependence(found, times=5):
+    """Per (packing size, model) run at two or more radii: {(n, model): rows by radius R}."""
+    return dependence(found, lambda n, r, model: ((n, model), r or 0), times)
+
+
+def print_dependence(title, column, rows):
+    members = list(rows[0][1])
+    print(f"\n{title}: density change / box strain / interior strain, and the spread "
+          "((max − min) / |mean|):\n")
+    print("| t | " + " | ".join(column(m) for m in members) + " | spread Δρ | spread box | spread interior |")
+    print("|---|" + "---|" * (len(members) + 3))
+    for t, at, sd, se, si in rows:
+        print(f"| {t:.4g} | " + " | ".join(f"{d:+.4f} / {100 * e:+.2f} % / {pct(i)}" for d, e, i in at.values())
+              + " | " + " | ".join("–" if not np.isfinite(v) else f"{100 * v:.0f} %" for v in (sd, se, si)) + " |")
+
+
 def print_size_dependence(found):
     for (r, model), rows in size_dependence(found).items():
-        sizes = list(rows[0][1])
-        print(f"\n{LABEL[model]}, R = {r or '?'}: density change / box strain / interior strain by size, "
-              "and the spread between sizes ((max − min) / |mean|):\n")
-        print("| t | " + " | ".join(f"{n} grains" for n in sizes) + " | spread Δρ | spread box | spread interior |")
-        print("|---|" + "---|" * (len(sizes) + 3))
-        for t, at, sd, se, si in rows:
-            print(f"| {t:.4g} | " + " | ".join(f"{d:+.4f} / {100 * e:+.2f} % / {pct(i)}" for d, e, i in at.values())
-                  + " | " + " | ".join("–" if not np.isfinite(v) else f"{100 * v:.0f} %" for v in (sd, se, si)) + " |")
+        print_dependence(f"{LABEL[model]}, R = {r or '?'}, by packing size", lambda n: f"{n} grains", rows)
+    for (n, model), rows in radius_dependence(found).items():
+        print_dependence(f"{LABEL[model]}, {n} grains, by particle radius", lambda r: f"R = {r}", rows)
 
 
 def finish(fig, ax, xlabel, ylabel, path):
@@ -243,6 +271,18 @@ def plot(found, img_dir, prefix):
         f = np.linspace(min(dens) - 0.02, max(max(dens) + 0.02, 0.7), 50)
         ax.plot(f, german_coordination(f), ":", color="k", label="German: 2 + 11 f²")
     finish(fig, ax, "density f", "coordination number", os.path.join(img_dir, f"{prefix}_coordination.png"))
+    radii = {(n, model) for n, model in radius_dependence(found)}
+    if radii:  # the packing sizes run at two or more radii: box strain and density change
+        fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+        for (n, r, model), s in found.items():
+            if (n, model) in radii:
+                ax[0].plot(s["time"], 100 * s["box_strain"], STYLE[model], color=colours[(n, r)],
+                           label=name(n, r, model))
+                ax[1].plot(s["time"], s["density"] - s["density"][0], STYLE[model], color=colours[(n, r)],
+                           label=name(n, r, model))
+        ax[1].set_xlabel("time [t0]")
+        ax[1].set_ylabel("density change since t = 0")
+        finish(fig, ax[0], "time [t0]", "bounding-box strain [%]", os.path.join(img_dir, f"{prefix}_radius.png"))
 
 
 def main():
@@ -260,7 +300,8 @@ def main():
     plot(found, img_dir, prefix)
     print(f"figures: {img_dir}/{prefix}_density.png, {img_dir}/{prefix}_density_change.png, "
           f"{img_dir}/{prefix}_box_strain.png, {img_dir}/{prefix}_interior_strain.png, "
-          f"{img_dir}/{prefix}_coordination.png")
+          f"{img_dir}/{prefix}_coordination.png"
+          + (f", {img_dir}/{prefix}_radius.png" if radius_dependence(found) else ""))
 
 
 if __name__ == "__main__":

@@ -385,6 +385,19 @@ sd = plot_size_study.size_dependence({(50, 8, "mdi"): fake(2.0, 1.0, 0.04, c=1.0
                                       (100, 8, "mdi"): fake(3.0, 1.0, 0.02, 0.45)}, times=2)
 expect(np.isnan(sd[(8, "mdi")][-1][4]) and np.isnan(sd[(8, "mdi")][-1][1][100][2]),
        "size study: a size without grains.csv has no interior strain, and no spread of it")
+# Particle size: one packing size at two radii, the larger radius shrinking half as fast; the
+# other model, at one radius only, is no comparison.
+rd = plot_size_study.radius_dependence({(50, 8, "mdi"): fake(2.0, 2.0, 0.04), (50, 12, "mdi"): fake(1.0, 1.0, 0.03),
+                                        (100, 8, "mdi"): fake(2.0, 2.0, 0.04), (50, 8, "do"): fake(1.0, 0.0, 0.04)},
+                                       times=3)
+rows = rd.get((50, "mdi"), [])
+expect(list(rd) == [(50, "mdi")] and len(rows) == 3 and abs(rows[-1][0] - 0.03) < 1e-12
+       and list(rows[-1][1]) == [8, 12] and abs(rows[-1][1][8][1] + 0.06) < 1e-12
+       and abs(rows[-1][1][12][1] + 0.03) < 1e-12 and abs(rows[-1][3] - 0.03 / 0.045) < 1e-12,
+       f"size study: box strains -6 % / -3 % at R = 8 / 12 at t = 0.03, spread 0.03 / 0.045 ({rows[-1] if rows else None})")
+expect(abs(plot_size_study.fixed_solid_change(0.5, -0.1) - 0.5 * (1 / 0.729 - 1)) < 1e-15
+       and plot_size_study.fixed_solid_change(0.5, 0.0) == 0.0,
+       "size study: the density change at fixed solid volume of a 10 % linear shrinkage, ρ0 (1/0.9³ − 1)")
 # --- plot_resolution_study.py: the table and the differences against the reference ---
 res = os.path.join(scratch, "resolution")
 t = np.linspace(0, 0.01, 11)
