@@ -105,6 +105,11 @@ std::vector<OptionSpec> pfsinter_option_table() {
       {"omega", T::Real, "1.22e-5", 1e-300, 1e300, "l0^3",
        "atomic volume; MDi uses Omega N_A / V_m (V_m = 7.1e-6 m^3/mol) to turn dc into Omega dn",
        {}, "model=mdi"},
+      {"gb_response_floor", T::Real, "0.25", 0, 1, "",
+       "constraint form: a boundary's measured response (deficit removed per unit jump) is at "
+       "least this fraction of the mean of all boundaries' (a fresh contact inside the neck "
+       "surface measures almost none and would jump cells in one step); 0: as measured", {},
+       "model=mdi"},
       {"displacement", T::Choice, "lsqr", 0, 0, "",
        "contact solve: KSPLSQR, the linear-fit shortcut, or both (uses LSQR, logs RRMSE)",
        {"lsqr", "linear", "both"}, "model=mdi"},
@@ -286,6 +291,7 @@ Params read_params(const Options& o) {
   v.absorption = o.choice("absorption") == "relaxation" ? AbsorptionForm::Relaxation
                                                         : AbsorptionForm::Constraint;
   v.gb_vapour_max = o.real("gb_vapour_max");
+  v.gb_response_floor = o.real("gb_response_floor");
   v.mu_hat_truncated = o.choice("mu_hat_region") == "gT";
   v.interval = static_cast<int>(o.integer("velocity_interval"));
   v.disp_limit = o.real("disp_limit");

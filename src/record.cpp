@@ -249,6 +249,11 @@ PetscErrorCode stepper_summary(const Stepper& s, double wall) {
                           s.run.diffusion_substeps, s.substeps_done, attempts,
                           attempts ? s.substeps_done / static_cast<double>(attempts) : 0.0));
   }
+  if (s.floored > 0)
+    PetscCall(PetscPrintf(comm,
+                          "pfsinter: -gb_response_floor %g: %lld boundary updates measured a response "
+                          "below it and took it (fresh contacts)\n",
+                          s.motion->params().gb_response_floor, s.floored));
   // Grains that did not fit a cell's N_max entries (issue 14's overflow): said, not hidden.
   if (s.overflow_cells > 0 || s.relist_short > 0)
     PetscCall(PetscPrintf(comm,

@@ -339,6 +339,7 @@ PetscErrorCode pre_step(TS ts) {
         PetscFunctionReturn(0);
       }
       if (s->motion_report.limit_factor < 1) ++s->limited_steps;
+      s->floored += s->motion_report.floored;
       s->time_lsqr += s->motion_report.lsqr_seconds;
       s->time_linear += s->motion_report.linear_seconds;
       s->lsqr_iterations += s->motion_report.lsqr_iterations;

@@ -256,29 +256,20 @@ PetscErrorCode GrainMotion::calibrate_jumps(const Grid& g, const ModelParams& m,
   field_.velocity = ut;
   std::vector<double> resp;
   PetscCall(gb_response(g, m, Uloc, &sweep_, field_, gp, *all, &resp));
-  std::vector<double> R(all->size(), 0.0);
-  std::vector<char> ok(all->size(), 0);
-  double rsum = 0;
-  int nok = 0;
+  std::vector<double> jump(all->size()), asked(all->size());
   for (size_t q = 0; q < all->size(); ++q) {
-    const double j = normal_jump((*all)[q], ut);
-    const double sgn = deficit[q] >= 0 ? 1.0 : -1.0;
-    // A boundary the contact solve could not open or close as asked has no measured response.
-    if (j * sgn >= 0.1 * l0 && resp[q] / j > 0) {
-      R[q] = resp[q] / j;
-      ok[q] = 1;
-      rsum += R[q];
-      ++nok;
-    }
+    jump[q] = normal_jump((*all)[q], ut);
+    asked[q] = deficit[q] >= 0 ? 1.0 : -1.0;
   }
-  const double R_fallback = nok > 0 ? rsum / nok : 1.0 / l0;  // the sharp GB: ΔD = δ/l0
+  // A fresh contact measured far below the others (32× below the mean on the 500-grain body)
+  // would jump 2.7 cells in one step, and the displacement limit would then slow every grain.
+  ResponseCounts counts;
+  const std::vector<double> R = boundary_responses(resp, jump, asked, l0, p_.gb_response_floor, &counts);
+  rep->unmeasured = counts.unmeasured;
+  rep->floored = counts.floored;
   rep->gb_response_min = 1e300;
   rep->gb_response_max = 0;
   for (size_t q = 0; q < all->size(); ++q) {
-    if (!ok[q]) {
-      R[q] = R_fallback;
-      ++rep->unmeasured;
-    }
     rep->gb_response_min = std::min(rep->gb_response_min, R[q] * l0);
     rep->gb_response_max = std::max(rep->gb_response_max, R[q] * l0);
     Contact& c = (*all)[q];

@@ -47,6 +47,7 @@ struct MotionReport {
   // none (the contact solve could not realise their trial jump; they take the mean).
   double gb_response_min = 0, gb_response_max = 0;
   PetscInt unmeasured = 0;
+  PetscInt floored = 0;       // boundaries measured below -gb_response_floor × the mean
   std::string failure;        // non-empty: the run cannot go on (contact solve failed,
                               // MDi's absorption oscillates)
 };

@@ -269,6 +269,35 @@ TEST(Absorption, FractionSaturatesAtOneWhateverOmega) {
   EXPECT_NEAR(absorbed_fraction(1e-5, 1e-5, 0.5), 0.5 * (1 - std::exp(-1.0)), 1e-15);
 }
 
+// R_b from the trial: four boundaries measured (R = 2, 2, 2 and a fresh contact's 0.05), one
+// whose jump stayed below 0.1 l0 and one with a response against its jump: those two take the
+// mean of the measured (1.5125), and the fresh one the floor, 0.25 × that mean.
+TEST(Absorption, ResponsesTakeTheMeanWhereUnmeasuredAndTheFloorWhereTiny) {
+  const double l0 = 0.5;
+  const std::vector<double> resp = {1.0, 1.5, -1.0, 0.025, 1.0, -0.5};
+  const std::vector<double> jump = {0.5, 0.75, -0.5, 0.5, 0.01, 0.5};
+  const std::vector<double> asked = {1, 1, -1, 1, 1, 1};
+  ResponseCounts n;
+  std::vector<double> R = boundary_responses(resp, jump, asked, l0, 0.25, &n);
+  const double mean = (2.0 + 2.0 + 2.0 + 0.05) / 4;
+  ASSERT_EQ(R.size(), 6u);
+  EXPECT_EQ(R[0], 2.0);
+  EXPECT_EQ(R[1], 2.0);
+  EXPECT_EQ(R[2], 2.0);                 // closing: resp and jump both negative, measured
+  EXPECT_DOUBLE_EQ(R[3], 0.25 * mean);  // the fresh contact: floored
+  EXPECT_DOUBLE_EQ(R[4], mean);         // jump below 0.1 l0: unmeasured
+  EXPECT_DOUBLE_EQ(R[5], mean);         // negative response: unmeasured
+  EXPECT_EQ(n.unmeasured, 2);
+  EXPECT_EQ(n.floored, 1);
+  // Floor 0: as measured; nothing measured: the sharp GB's 1/l0 for all.
+  R = boundary_responses(resp, jump, asked, l0, 0.0, &n);
+  EXPECT_EQ(R[3], 0.05);
+  EXPECT_EQ(n.floored, 0);
+  R = boundary_responses({-1.0}, {0.5}, {1}, l0, 0.25, &n);
+  EXPECT_EQ(R[0], 1 / l0);
+  EXPECT_EQ(n.unmeasured, 1);
+}
+
 TEST(SurfaceMean, WeightsOverAllCellsOrTheSurfaceRegion) {
   EXPECT_EQ(surface_weight(0.5, 0.5, false, 0.14), 1.0);
   EXPECT_NEAR(surface_weight(0.95, 0.05, false, 0.14), 0.19, 1e-15);  // a foot cell counts
