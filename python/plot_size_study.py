@@ -22,7 +22,7 @@ magnitude): the size dependence; then, per model and packing size run at two or 
 the same three of each radius (larger grains densify more slowly?). The common-time table also
 gives the density change at fixed solid volume, ρ₀((1 + box strain)⁻³ − 1): the shrinkage alone,
 without the vapour's condensation. Figures: IMG_DIR/PREFIX_density.png,
-PREFIX_density_change.png, PREFIX_box_strain.png, PREFIX_interior_strain.png,
+PREFIX_density_change.png, PREFIX_fixed_solid.png, PREFIX_box_strain.png, PREFIX_interior_strain.png,
 PREFIX_coordination.png and, with two radii, PREFIX_radius.png (PREFIX default size_study).
 """
 import glob
@@ -250,6 +250,12 @@ def plot(found, img_dir, prefix):
            os.path.join(img_dir, f"{prefix}_density_change.png"))
     fig, ax = plt.subplots(figsize=(6, 4))
     for (n, r, model), s in found.items():
+        ax.plot(s["time"], fixed_solid_change(s["density"][0], s["box_strain"]), STYLE[model],
+                color=colours[(n, r)], label=name(n, r, model))
+    finish(fig, ax, "time [t0]", "Δ density at fixed solid volume",
+           os.path.join(img_dir, f"{prefix}_fixed_solid.png"))
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for (n, r, model), s in found.items():
         ax.plot(s["time"], 100 * s["box_strain"], STYLE[model], color=colours[(n, r)], label=name(n, r, model))
     finish(fig, ax, "time [t0]", "bounding-box strain (V/V0)^(1/3) - 1 [%]",
            os.path.join(img_dir, f"{prefix}_box_strain.png"))
@@ -299,6 +305,7 @@ def main():
     print_size_dependence(found)
     plot(found, img_dir, prefix)
     print(f"figures: {img_dir}/{prefix}_density.png, {img_dir}/{prefix}_density_change.png, "
+          f"{img_dir}/{prefix}_fixed_solid.png, "
           f"{img_dir}/{prefix}_box_strain.png, {img_dir}/{prefix}_interior_strain.png, "
           f"{img_dir}/{prefix}_coordination.png"
           + (f", {img_dir}/{prefix}_radius.png" if radius_dependence(found) else ""))

@@ -398,6 +398,25 @@ expect(list(rd) == [(50, "mdi")] and len(rows) == 3 and abs(rows[-1][0] - 0.03) 
 expect(abs(plot_size_study.fixed_solid_change(0.5, -0.1) - 0.5 * (1 / 0.729 - 1)) < 1e-15
        and plot_size_study.fixed_solid_change(0.5, 0.0) == 0.0,
        "size study: the density change at fixed solid volume of a 10 % linear shrinkage, ρ0 (1/0.9³ − 1)")
+# The script on a study directory: 50 grains at R = 8 and 12, 100 at R = 8 (MDi; box strain
+# −b t): the radius table, the density change at fixed solid volume, the figures.
+study = os.path.join(scratch, "size_study")
+for run, b in (("50_r8_mdi", 1.0), ("50_r12_mdi", 0.5), ("100_r8_mdi", 1.0)):
+    os.makedirs(os.path.join(study, run), exist_ok=True)
+    with open(os.path.join(study, run, "timeseries.csv"), "w") as f:
+        f.write("step,time,density,box_strain,contacts,coordination,coord_grains,wall_seconds\n")
+        for k, tk in enumerate(np.linspace(0, 0.1, 11)):
+            f.write(f"{25 * k},{tk},{0.5 + tk},{-b * tk},{10 + k},{6 + 0.1 * k},3,{2.0 * k}\n")
+p = subprocess.run([sys.executable, os.path.join(HERE, "..", "..", "python", "plot_size_study.py"), study,
+                    os.path.join(study, "img"), "st"], capture_output=True, text=True)
+fixed = 0.5 * ((1 - 0.1) ** -3 - 1)  # 50 grains R = 8 at t = 0.1: box strain −10 %
+expect(p.returncode == 0 and "MDi, 50 grains, by particle radius" in p.stdout
+       and f"| 50 | 8 | MDi | +0.1000 | {fixed:+.4f} | -10.00 % | – |" in p.stdout
+       and "| 0.1 | +0.1000 / -10.00 % / – | +0.1000 / -5.00 % / – | 0 % | 67 % | – |" in p.stdout,
+       f"size study script: the radius table and the fixed-solid change ({p.stdout[-900:]!r} {p.stderr[-300:]!r})")
+expect(all(png_ok(os.path.join(study, "img", f"st_{k}.png")) for k in
+           ("density", "density_change", "fixed_solid", "box_strain", "coordination", "radius")),
+       "size study script: its figures, the radius one included")
 # --- plot_resolution_study.py: the table and the differences against the reference ---
 res = os.path.join(scratch, "resolution")
 t = np.linspace(0, 0.01, 11)
