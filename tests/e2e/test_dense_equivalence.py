@@ -17,6 +17,9 @@ Under ADV-mu and MDi the dense code also moved such a trace with the slot-mate's
 with --full their packing runs differ from step 150 by ~1e-6 relative (box strain 6e-7 at step
 200): the dense code's attribution, not a storage error; CI's 100 steps are equal to 1e-10.
 
+MDi runs with `-gb_response_floor 0` (SINCE): the floor came after the dense code and changes
+the packing's MDi run (its fresh contacts) by ~3e-3 of the box strain at step 100.
+
 The packing runs store N_max = 9 pairs (STORAGE): the 51 packing at R = 6 is coarser than the
 default N_max (7 here) is sized for, and by step 200 a few hundred cell-steps hold 8 grains,
 whose smallest the compact code drops (1.4e-8 of the solid, reported at the end of the run).
@@ -38,6 +41,9 @@ from dense_record import GRAINS, SERIES, run_all, with_steps
 REL = 1e-10
 ATTRIBUTION = 1e-5  # the largest share of a grain's mass the dense attribution may have moved
 STORAGE = {"packing51": ["-phases_max", "9"]}  # options of the storage alone, by case prefix
+# Physics the dense code did not have, switched off so that the storage alone is compared, by
+# case suffix: MDi's response floor (docs/model.md §5; it floors fresh contacts of the packing).
+SINCE = {"_mdi": ["-gb_response_floor", "0"]}
 # |x - ref| <= REL * max(|ref|, floor). The floor is the quantity's natural scale where its value
 # can be ~0: a strain under 1e-6 occurs only at t = 0, where it is 0 by construction (L = L0), and
 # 1e-16 is then the round-off of a ratio of O(1) lengths; density is a fraction (scale 1);
@@ -145,7 +151,8 @@ attributed = []  # (case, step, values, the largest) accepted as the dense code'
 cases = [c for c in ref["cases"] if re.search(cli.only, c["name"])]
 steps = {c["name"]: c["steps"] if cli.full else c["ci_steps"] for c in cases}
 def storage(name):
-    return [o for prefix, opts in STORAGE.items() if name.startswith(prefix) for o in opts]
+    return ([o for prefix, opts in STORAGE.items() if name.startswith(prefix) for o in opts]
+            + [o for suffix, opts in SINCE.items() if name.endswith(suffix) for o in opts])
 
 
 records = run_all(exe, [(c["name"], with_steps(c["options"], steps[c["name"]]) + storage(c["name"]))
