@@ -172,10 +172,10 @@ def spread(values):
     return float(np.max(v) - np.min(v)) / m if m > 0 else float("nan")
 
 
-def dependence(found, group, times=5):
+def dependence(found, group, fractions):
     """Runs grouped by group(n, R, model) -> (key, member): per key with two or more members,
     the density change, box strain and interior strain (nan without grains.csv) of every member
-    at `times` times evenly up to the latest time all of them reached, and their spread. Returns
+    at the given fractions of the latest time all of them reached, and their spread. Returns
     {key: [(t, {member: (density change, box strain, interior strain)}, spread Δρ, spread box
     strain, spread interior strain)]}."""
     groups = {}
@@ -188,7 +188,7 @@ def dependence(found, group, times=5):
             continue
         tc = min(s["time"][-1] for s in members.values())
         rows = []
-        for t in np.linspace(tc / times, tc, times):
+        for t in tc * np.asarray(fractions, dtype=float):
             at = {m: (float(np.interp(t, s["time"], s["density"]) - s["density"][0]),
                       float(np.interp(t, s["time"], s["box_strain"])), interior_at(s, t))
                   for m, s in sorted(members.items())}
@@ -198,13 +198,15 @@ def dependence(found, group, times=5):
 
 
 def size_dependence(found, times=5):
-    """Per (radius, model) with two or more packing sizes: {(R, model): rows by size n}."""
-    return dependence(found, lambda n, r, model: ((r, model), n), times)
+    """Per (radius, model) with two or more packing sizes: {(R, model): rows by size n} at
+    `times` times evenly up to the common end."""
+    return dependence(found, lambda n, r, model: ((r, model), n), np.arange(1, times + 1) / times)
 
 
-def radius_dependence(found, times=5):
-    """Per (packing size, model) run at two or more radii: {(n, model): rows by radius R}."""
-    return dependence(found, lambda n, r, model: ((n, model), r or 0), times)
+def radius_dependence(found, fractions=(0.05, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0)):
+    """Per (packing size, model) run at two or more radii: {(n, model): rows by radius R}, at
+    these fractions of the common end (the early ones: larger grains start slower)."""
+    return dependence(found, lambda n, r, model: ((n, model), r or 0), fractions)
 
 
 def print_dependence(title, column, rows):

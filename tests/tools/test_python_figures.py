@@ -389,9 +389,10 @@ expect(np.isnan(sd[(8, "mdi")][-1][4]) and np.isnan(sd[(8, "mdi")][-1][1][100][2
 # other model, at one radius only, is no comparison.
 rd = plot_size_study.radius_dependence({(50, 8, "mdi"): fake(2.0, 2.0, 0.04), (50, 12, "mdi"): fake(1.0, 1.0, 0.03),
                                         (100, 8, "mdi"): fake(2.0, 2.0, 0.04), (50, 8, "do"): fake(1.0, 0.0, 0.04)},
-                                       times=3)
+                                       fractions=(0.1, 0.5, 1.0))
 rows = rd.get((50, "mdi"), [])
-expect(list(rd) == [(50, "mdi")] and len(rows) == 3 and abs(rows[-1][0] - 0.03) < 1e-12
+expect(list(rd) == [(50, "mdi")] and len(rows) == 3 and abs(rows[0][0] - 0.003) < 1e-12
+       and abs(rows[-1][0] - 0.03) < 1e-12
        and list(rows[-1][1]) == [8, 12] and abs(rows[-1][1][8][1] + 0.06) < 1e-12
        and abs(rows[-1][1][12][1] + 0.03) < 1e-12 and abs(rows[-1][3] - 0.03 / 0.045) < 1e-12,
        f"size study: box strains -6 % / -3 % at R = 8 / 12 at t = 0.03, spread 0.03 / 0.045 ({rows[-1] if rows else None})")
