@@ -22,7 +22,8 @@
 # Each run writes OUT_DIR/<n>_r<R>_<model>/ (timeseries.csv every 25 steps, grains.csv, fields
 # at the start and the end, interior.csv from them, a checkpoint every 200 steps) and a .log;
 # /usr/bin/python3 python/plot_size_study.py OUT_DIR IMG_DIR rve_study makes the table and the
-# figures of docs/validation.md.
+# figures of docs/validation.md; /usr/bin/python3 python/collect_study_run.py OUT_DIR/RUN docs/data/rve_study
+# copies a run into the repository (its grain table every 4th row time).
 set -eu
 out=${1:?usage: bench/rve_study.sh OUT_DIR [quick|full] [BUILD_DIR]}
 mode=${2:-quick}

@@ -418,6 +418,29 @@ expect(p.returncode == 0 and "MDi, 50 grains, by particle radius" in p.stdout
 expect(all(png_ok(os.path.join(study, "img", f"st_{k}.png")) for k in
            ("density", "density_change", "fixed_solid", "box_strain", "coordination", "radius")),
        "size study script: its figures, the radius one included")
+# collect_study_run.py: a run's grain table (10 row times of 2 grains) thinned to every 4th
+# time and the last, the series and log copied; a missing run is one line and writes nothing.
+COLLECT = os.path.join(HERE, "..", "..", "python", "collect_study_run.py")
+crun = os.path.join(study, "50_r8_mdi")
+with open(os.path.join(crun, "grains.csv"), "w") as f:
+    f.write("time,id,x\n" + "".join(f"{0.01 * k},{g},{k + g}\n" for k in range(10) for g in (0, 1)))
+with open(crun + ".log", "w") as f:
+    f.write("pfsinter: scene packing\n")
+cdest = os.path.join(scratch, "collected")
+p = subprocess.run([sys.executable, COLLECT, crun, cdest], capture_output=True, text=True)
+with open(os.path.join(cdest, "50_r8_mdi", "grains.csv")) as f:
+    kept = [line.split(",")[0] for line in f.read().splitlines()[1:]]
+with open(os.path.join(cdest, "50_r8_mdi", "timeseries.csv")) as f, \
+        open(os.path.join(crun, "timeseries.csv")) as g:
+    same_series = f.read() == g.read()
+expect(p.returncode == 0 and kept == ["0.0", "0.0", "0.04", "0.04", "0.08", "0.08", "0.09", "0.09"]
+       and same_series and os.path.isfile(os.path.join(cdest, "50_r8_mdi.log")),
+       f"collect_study_run: every 4th row time and the last, the series and log as they are ({kept} {p.stderr!r})")
+p = subprocess.run([sys.executable, COLLECT, os.path.join(study, "nope"), os.path.join(scratch, "collect2")],
+                   capture_output=True, text=True)
+expect(p.returncode != 0 and len(p.stderr.strip().splitlines()) == 1 and "nope" in p.stderr
+       and not os.path.exists(os.path.join(scratch, "collect2")),
+       f"collect_study_run: a missing run is one line naming it, nothing written ({p.stderr!r})")
 # --- plot_resolution_study.py: the table and the differences against the reference ---
 res = os.path.join(scratch, "resolution")
 t = np.linspace(0, 0.01, 11)
