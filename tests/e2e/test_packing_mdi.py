@@ -6,9 +6,11 @@
    same label-field grains, contacts and coordination number.
 3. Start-up (issue 15): a generated monodisperse 30-grain packing (pfsinter-pack, seed 1) under
    MDi's defaults for 100 steps at R = 6: the density never falls below its start by more than
-   1e-3 and ends above it, int c drifts <= 1e-10, and 1 and 2 ranks give the same density."""
+   1e-3 and ends above it, int c drifts <= 1e-10, and 1 and 2 ranks give the same density.
+4. -gb_response_floor: the summary's count of floored boundary updates, equal on 1 and 2 ranks."""
 import math
 import os
+import re
 
 import numpy as np
 
@@ -82,4 +84,15 @@ drift = np.max(np.abs(start[0]["mass_drift"]))
 expect(drift <= 1e-10, f"30 grains: int c drift {drift:.1e}")
 rel = np.max(np.abs(start[0]["density"] - start[1]["density"]) / start[0]["density"])
 expect(len(start[1]["density"]) == len(d) and rel <= 1e-8, f"30 grains: density on 1 and 2 ranks, max rel diff {rel:.1e}")
+# -gb_response_floor 1 floors every boundary whose response is below the mean (docs/model.md
+# §5): the summary counts them, the same on 1 and 2 ranks (the mean is over all boundaries).
+floored = []
+for n in (1, 2):
+    p = common.run(exe, ["-scene", "packing", "-packing", cloud30, "-radius", 6, "-model", "mdi",
+                         "-gb_response_floor", 1, "-ts_max_steps", 10, "-output_interval", 1000,
+                         "-monitor_interval", 100000], f"{scratch}/floor1_{n}", nprocs=n)
+    line = re.findall(r"^pfsinter: -gb_response_floor 1\.?: (\d+) boundary updates", p.stdout, re.M)
+    floored.append(int(line[0]) if len(line) == 1 else -1)
+expect(floored[0] > 0 and floored[0] == floored[1],
+       f"30 grains, floor 1: the summary counts floored boundary updates, 1 and 2 ranks {floored}")
 common.finish()
