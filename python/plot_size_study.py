@@ -18,7 +18,9 @@ and coordination at the start and the end; then, at the earliest time every run 
 run's density change, box strain and interior strain (the sizes compared at one time); then,
 per model and radius with two or more sizes, the three of each size at five times up to the
 latest time all its sizes reached, and their spread (largest less smallest, over the mean's
-magnitude): the size dependence; then, per model and packing size run at two or more radii,
+magnitude): the size dependence, with three or more sizes also the spread of the two largest
+alone and a table of each successive pair's largest spread over those times (does the
+dependence shrink as the body grows?); then, per model and packing size run at two or more radii,
 the same three of each radius (larger grains densify more slowly?). The common-time table also
 gives the density change at fixed solid volume, ρ₀((1 + box strain)⁻³ − 1): the shrinkage alone,
 without the vapour's condensation. Figures: IMG_DIR/PREFIX_density.png,
@@ -209,15 +211,55 @@ def radius_dependence(found, fractions=(0.05, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0)):
     return dependence(found, lambda n, r, model: ((n, model), r or 0), fractions)
 
 
+def pair_spread(at, a, b):
+    """The spread of members a and b's (density change, box strain, interior strain)."""
+    return tuple(spread([at[a][k], at[b][k]]) for k in range(3))
+
+
+def largest_two(at):
+    """The spread of the two largest members: does the curve stop changing from the second
+    largest size to the largest?"""
+    a, b = sorted(at)[-2:]
+    return pair_spread(at, a, b)
+
+
+def successive(rows):
+    """Per pair of successive members (a, b): the largest spread of the two over the rows'
+    times, for the density change, box strain and interior strain (nan-free maxima; nan where
+    undefined at every time). How the size dependence shrinks as the body grows."""
+    members = sorted(rows[0][1])
+    out = {}
+    for a, b in zip(members, members[1:]):
+        per = np.array([pair_spread(at, a, b) for _, at, *_ in rows], dtype=float)
+        out[(a, b)] = tuple(float(np.nanmax(c)) if np.isfinite(c).any() else float("nan") for c in per.T)
+    return out
+
+
 def print_dependence(title, column, rows):
     members = list(rows[0][1])
+    three = len(members) >= 3  # then also the two largest members alone
     print(f"\n{title}: density change / box strain / interior strain, and the spread "
-          "((max − min) / |mean|):\n")
-    print("| t | " + " | ".join(column(m) for m in members) + " | spread Δρ | spread box | spread interior |")
-    print("|---|" + "---|" * (len(members) + 3))
+          "((max − min) / |mean|)" + (f", of all and of the two largest ({column(members[-2])}, "
+                                      f"{column(members[-1])})" if three else "") + ":\n")
+    print("| t | " + " | ".join(column(m) for m in members) + " | spread Δρ | spread box | spread interior |"
+          + (" two largest: Δρ / box / interior |" if three else ""))
+    print("|---|" + "---|" * (len(members) + 3 + three))
     for t, at, sd, se, si in rows:
+        spreads = [(sd, se, si)] + ([largest_two(at)] if three else [])
+        cells = [" | ".join(f(v) for v in spreads[0]), *(" / ".join(f(v) for v in x) for x in spreads[1:])]
         print(f"| {t:.4g} | " + " | ".join(f"{d:+.4f} / {100 * e:+.2f} % / {pct(i)}" for d, e, i in at.values())
-              + " | " + " | ".join("–" if not np.isfinite(v) else f"{100 * v:.0f} %" for v in (sd, se, si)) + " |")
+              + " | " + " | ".join(cells) + " |")
+    if three:
+        print(f"\n{title}, successive sizes: the largest spread of the two over these times\n")
+        print("| sizes | Δρ | box strain | interior strain |")
+        print("|---|---|---|---|")
+        for (a, b), v in successive(rows).items():
+            print(f"| {column(a)} / {column(b)} | " + " | ".join(f(x) for x in v) + " |")
+
+
+def f(v):
+    """A spread as a whole percentage ('–' where undefined)."""
+    return "–" if not np.isfinite(v) else f"{100 * v:.0f} %"
 
 
 def print_size_dependence(found):

@@ -396,6 +396,17 @@ expect(list(rd) == [(50, "mdi")] and len(rows) == 3 and abs(rows[0][0] - 0.003) 
        and list(rows[-1][1]) == [8, 12] and abs(rows[-1][1][8][1] + 0.06) < 1e-12
        and abs(rows[-1][1][12][1] + 0.03) < 1e-12 and abs(rows[-1][3] - 0.03 / 0.045) < 1e-12,
        f"size study: box strains -6 % / -3 % at R = 8 / 12 at t = 0.03, spread 0.03 / 0.045 ({rows[-1] if rows else None})")
+# Three sizes: the two largest alone, and each successive pair's largest spread over the times.
+at1 = {50: (0.1, -0.01, -0.02), 100: (0.2, -0.02, -0.02), 250: (0.2, -0.03, float("nan"))}
+at2 = {50: (0.1, -0.01, -0.01), 100: (0.3, -0.02, -0.03), 250: (0.3, -0.02, float("nan"))}
+lt = plot_size_study.largest_two(at1)
+expect(lt[0] == 0 and abs(lt[1] - 0.4) < 1e-12 and np.isnan(lt[2]),
+       f"size study: the spread of the two largest sizes alone {lt}")
+sc = plot_size_study.successive([(0.1, at1), (0.2, at2)])
+expect(list(sc) == [(50, 100), (100, 250)] and abs(sc[(50, 100)][0] - 1.0) < 1e-12
+       and abs(sc[(50, 100)][2] - 1.0) < 1e-12 and abs(sc[(100, 250)][1] - 0.4) < 1e-12
+       and np.isnan(sc[(100, 250)][2]),
+       f"size study: successive sizes, the largest spread over the times {sc}")
 expect(abs(plot_size_study.fixed_solid_change(0.5, -0.1) - 0.5 * (1 / 0.729 - 1)) < 1e-15
        and plot_size_study.fixed_solid_change(0.5, 0.0) == 0.0,
        "size study: the density change at fixed solid volume of a 10 % linear shrinkage, ρ0 (1/0.9³ − 1)")
