@@ -7,7 +7,7 @@ usage: /usr/bin/python3 python/plot_size_study.py OUT_DIR [IMG_DIR [PREFIX]]
 OUT_DIR holds runs named <n>_<model> or <n>_r<R>_<model> (n grains, R the radius in voxels;
 model mdi, advmu or do). Prints one markdown row per run: how far it got (steps, time), its
 cells, ranks and wall time (summed over restarts), density at the start and the end, its
-change, the linear shrinkage of the density's bounding box (box_strain), the solid volume
+change, the time it had gained 0.10, the linear shrinkage of the density's bounding box (box_strain), the solid volume
 ∫h_S at the end over the start (density ratio times box volume ratio: with c = h_S + χμ conserved
 it grows as μ falls, the vapour's χμ condensing), the interior strain
 (from the run's grains.csv, where it has one: the grain centres 2 radii or more inside the
@@ -45,6 +45,7 @@ from pfsinter.grains import interior_strain, read_grains  # noqa: E402
 from pfsinter.measures import german_coordination  # noqa: E402
 
 INTERIOR_MARGIN = 2.0  # radii: the outer particle layer is left out
+GAIN = 0.10  # density gain of the issue's end-time criterion (the run table says when)
 LABEL = {"mdi": "MDi", "advmu": "ADV-μ", "do": "DO"}
 STYLE = {"mdi": "-", "advmu": "--", "do": ":"}
 
@@ -123,11 +124,24 @@ def name(n, r, model):
     return f"{n} grains{f', R = {r}' if r else ''}, {LABEL[model]}"
 
 
+def time_to_gain(time, density, gain=GAIN):
+    """The first time the density has gained `gain` since t = 0 (linear between series rows;
+    nan if it never does): the issue's end-time criterion, per run."""
+    d = np.asarray(density, dtype=float) - density[0]
+    k = np.nonzero(d >= gain)[0]
+    if len(k) == 0:
+        return float("nan")
+    i = int(k[0])
+    if i == 0:
+        return float(time[0])
+    return float(time[i - 1] + (gain - d[i - 1]) / (d[i] - d[i - 1]) * (time[i] - time[i - 1]))
+
+
 def table(found):
     print("| grains | R | model | cells | steps | time reached | ranks | wall [s] | density t=0 | density end | "
-          "change | box strain end | solid volume end / t=0 | interior strain end (grains) | interior density t=0 → end | "
+          f"change | t at {GAIN:+.2f} | box strain end | solid volume end / t=0 | interior strain end (grains) | interior density t=0 → end | "
           "contacts t=0 → end | coordination t=0 → end (inner grains) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for (n, r, model), s in found.items():
         d0, d1 = s["density"][0], s["density"][-1]
         cells = f"{s['cells']:.3g}" if s["cells"] else "?"
@@ -137,10 +151,12 @@ def table(found):
         di = s.get("interior_density")
         # the last frame is the run's end only when the run got there (a stopped run has none)
         ends = di is not None and len(di["time"]) > 1 and abs(di["time"][-1] - s["time"][-1]) < 1e-9
+        tg = time_to_gain(s["time"], s["density"])
+        gain_t = "–" if not np.isfinite(tg) else f"{tg:.3g}"
         idens = (f"{di['interior_density'][0]:.4f} → {di['interior_density'][-1]:.4f}" if ends
                  else f"{di['interior_density'][0]:.4f} → –" if di is not None else "–")
         print(f"| {n} | {r or '?'} | {LABEL[model]} | {cells} | {int(s['step'][-1])} | {s['time'][-1]:.4g} | "
-              f"{s['ranks']} | {wall:.0f} | {d0:.4f} | {d1:.4f} | {d1 - d0:+.4f} | {100 * s['box_strain'][-1]:+.2f} % | "
+              f"{s['ranks']} | {wall:.0f} | {d0:.4f} | {d1:.4f} | {d1 - d0:+.4f} | {gain_t} | {100 * s['box_strain'][-1]:+.2f} % | "
               f"{solid:.4f} | {inner} | {idens} | "
               f"{int(s['contacts'][0])} → "
               f"{int(s['contacts'][-1])} | {s['coordination'][0]:.2f} → {s['coordination'][-1]:.2f} "

@@ -396,6 +396,10 @@ expect(list(rd) == [(50, "mdi")] and len(rows) == 3 and abs(rows[0][0] - 0.003) 
        and list(rows[-1][1]) == [8, 12] and abs(rows[-1][1][8][1] + 0.06) < 1e-12
        and abs(rows[-1][1][12][1] + 0.03) < 1e-12 and abs(rows[-1][3] - 0.03 / 0.045) < 1e-12,
        f"size study: box strains -6 % / -3 % at R = 8 / 12 at t = 0.03, spread 0.03 / 0.045 ({rows[-1] if rows else None})")
+tg = [plot_size_study.time_to_gain([0, 1, 2], [0.5, 0.55, 0.65]),
+      plot_size_study.time_to_gain([0, 1, 2], [0.5, 0.55, 0.59])]
+expect(abs(tg[0] - 1.5) < 1e-12 and np.isnan(tg[1]),
+       f"size study: the time a run gained 0.10 (between rows, linearly), nan if never {tg}")
 # Three sizes: the two largest alone, and each successive pair's largest spread over the times.
 at1 = {50: (0.1, -0.01, -0.02), 100: (0.2, -0.02, -0.02), 250: (0.2, -0.03, float("nan"))}
 at2 = {50: (0.1, -0.01, -0.01), 100: (0.3, -0.02, -0.03), 250: (0.3, -0.02, float("nan"))}
