@@ -261,19 +261,18 @@ def print_dependence(title, column, rows):
           + (" two largest: Δρ / box / interior |" if three else ""))
     print("|---|" + "---|" * (len(members) + 3 + three))
     for t, at, sd, se, si in rows:
-        spreads = [(sd, se, si)] + ([largest_two(at)] if three else [])
-        cells = [" | ".join(f(v) for v in spreads[0]), *(" / ".join(f(v) for v in x) for x in spreads[1:])]
+        top = (" " + " / ".join(whole_pct(v) for v in largest_two(at)) + " |") if three else ""
         print(f"| {t:.4g} | " + " | ".join(f"{d:+.4f} / {100 * e:+.2f} % / {pct(i)}" for d, e, i in at.values())
-              + " | " + " | ".join(cells) + " |")
+              + " | " + " | ".join(whole_pct(v) for v in (sd, se, si)) + " |" + top)
     if three:
         print(f"\n{title}, successive sizes: the largest spread of the two over these times\n")
         print("| sizes | Δρ | box strain | interior strain |")
         print("|---|---|---|---|")
         for (a, b), v in successive(rows).items():
-            print(f"| {column(a)} / {column(b)} | " + " | ".join(f(x) for x in v) + " |")
+            print(f"| {column(a)} / {column(b)} | " + " | ".join(whole_pct(x) for x in v) + " |")
 
 
-def f(v):
+def whole_pct(v):
     """A spread as a whole percentage ('–' where undefined)."""
     return "–" if not np.isfinite(v) else f"{100 * v:.0f} %"
 
