@@ -26,6 +26,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from pfsinter import read_series  # noqa: E402
+from pfsinter.atomic import save_figure  # noqa: E402
 
 VARIANTS = ["emission", "absorb", "advmu", "global", "linear", "linear_absorb"]
 LABEL = {"emission": "MDi, the paper's choices (per-boundary mu_hat, emission, LSQR)",
@@ -131,7 +132,7 @@ def main():
         ax.set_title(f"{shape} chains: change of the strain from n = 16 to 32")
         ax.legend(fontsize=7)
         fig.tight_layout()
-        fig.savefig(os.path.join(img, f"chain_{shape}_change.png"), dpi=110)
+        save_figure(fig, os.path.join(img, f"chain_{shape}_change.png"), dpi=110)
         plt.close(fig)
         # Strain over time and the end velocity profiles, MDi default and ADV-mu.
         fig, axs = plt.subplots(1, 2, figsize=(10, 4))
@@ -153,9 +154,9 @@ def main():
             ax2.set_ylabel("v_x")
             ax2.legend(fontsize=7)
         fig.tight_layout()
-        fig.savefig(os.path.join(img, f"chain_{shape}_strain.png"), dpi=110)
+        save_figure(fig, os.path.join(img, f"chain_{shape}_strain.png"), dpi=110)
         fig2.tight_layout()
-        fig2.savefig(os.path.join(img, f"chain_{shape}_profile.png"), dpi=110)
+        save_figure(fig2, os.path.join(img, f"chain_{shape}_profile.png"), dpi=110)
         plt.close(fig)
         plt.close(fig2)
 

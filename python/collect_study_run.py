@@ -8,8 +8,9 @@ RUN_DIR is OUT/<n>_r<R>_<model> of bench/rve_study.sh (its log is RUN_DIR.log); 
 DEST_DIR/<name>/{timeseries,interior,grains}.csv and DEST_DIR/<name>.log, each atomically.
 """
 import os
-import shutil
 import sys
+
+from pfsinter.atomic import copy_file, write_text
 
 
 def fail(msg):
@@ -27,18 +28,6 @@ def thin(lines, every):
     header, rows = lines[0], lines[1:]
     keep = kept_times([r.split(",", 1)[0] for r in rows], every)
     return [header] + [r for r in rows if r.split(",", 1)[0] in keep]
-
-
-def write_atomic(path, text):
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
-
-
-def copy_atomic(src, dst):
-    shutil.copyfile(src, dst + ".tmp")
-    os.replace(dst + ".tmp", dst)
 
 
 def main(argv):
@@ -65,11 +54,11 @@ def main(argv):
         if not lines:
             fail(f"{os.path.join(run, 'grains.csv')} is empty")
         kept = thin(lines, every)
-        write_atomic(os.path.join(out, "grains.csv"), "\n".join(kept) + "\n")
-        copy_atomic(os.path.join(run, "timeseries.csv"), os.path.join(out, "timeseries.csv"))
+        write_text(os.path.join(out, "grains.csv"), "\n".join(kept) + "\n")
+        copy_file(os.path.join(run, "timeseries.csv"), os.path.join(out, "timeseries.csv"))
         if os.path.isfile(os.path.join(run, "interior.csv")):
-            copy_atomic(os.path.join(run, "interior.csv"), os.path.join(out, "interior.csv"))
-        copy_atomic(run + ".log", os.path.join(dest, name + ".log"))
+            copy_file(os.path.join(run, "interior.csv"), os.path.join(out, "interior.csv"))
+        copy_file(run + ".log", os.path.join(dest, name + ".log"))
     except OSError as e:
         fail(f"{e.filename}: {e.strerror}")
     print(f"{name}: grains.csv {len(lines) - 1} rows -> {len(kept) - 1}")

@@ -24,6 +24,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from pfsinter.atomic import write_text  # noqa: E402
 from pfsinter.compare import CompareError, compare, to_csv, to_text  # noqa: E402
 
 
@@ -64,12 +65,12 @@ def main(argv):
         columns, rows, notes = compare(argv, dt=dt, end_only=end_only)
     except (CompareError, ValueError, OSError) as e:
         return fail(str(e))
-    print(to_text(columns, rows, notes), end="")
     if csv_path:
-        tmp = f"{csv_path}.tmp{os.getpid()}"
-        with open(tmp, "w", newline="") as f:
-            f.write(to_csv(columns, rows))
-        os.replace(tmp, csv_path)
+        try:
+            write_text(csv_path, to_csv(columns, rows))
+        except OSError as e:
+            return fail(f"--csv {csv_path}: {e.strerror}")
+    print(to_text(columns, rows, notes), end="")
     return 0
 
 

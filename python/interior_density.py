@@ -16,6 +16,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from pfsinter import Run  # noqa: E402
+from pfsinter.atomic import write_text  # noqa: E402
 from pfsinter.measures import density, interior_density, solid_weight  # noqa: E402
 
 
@@ -57,9 +58,10 @@ def main():
         f = first if i == 0 else run.fields(i)[0]
         rows.append(f"{t:.17g},{interior_density(f, dx, margin):.17g},{density(f, dx):.17g},{margin:.17g}")
     path = os.path.join(run_dir, "interior.csv")
-    with open(path + ".tmp", "w") as out:
-        out.write("time,interior_density,box_density,margin\n" + "\n".join(rows) + "\n")
-    os.replace(path + ".tmp", path)
+    try:
+        write_text(path, "time,interior_density,box_density,margin\n" + "\n".join(rows) + "\n")
+    except OSError as e:
+        sys.exit(f"interior_density: {path}: {e.strerror}")
     print(f"{path}: " + "; ".join(r.split(",")[1][:6] + " at t = " + r.split(",")[0][:6] for r in rows))
 
 

@@ -21,6 +21,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from pfsinter import read_series  # noqa: E402
+from pfsinter.atomic import save_figure  # noqa: E402
 
 
 def grains_at_last_time(path):
@@ -43,9 +44,7 @@ def velocity_profile(x, vx):
 
 
 def save(fig, path):
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=90)
-    os.replace(tmp, path)
+    save_figure(fig, path, dpi=90)
     print(f"plot: {path}")
 
 

@@ -18,6 +18,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from pfsinter.atomic import save_figure  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SIZES = [51, 102, 212, 316, 603, 1037, 3076, 6140, 10245]
 SEEDS = [1, 2, 3]
@@ -84,8 +86,7 @@ def sigma_plot(tool, pdir, sizes, out):
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    fig.savefig(out + ".tmp.png", dpi=120)
-    os.replace(out + ".tmp.png", out)
+    save_figure(fig, out, dpi=120)
 
 
 def trend_plot(tool, pdir, out):
@@ -110,8 +111,7 @@ def trend_plot(tool, pdir, out):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(out + ".tmp.png", dpi=120)
-    os.replace(out + ".tmp.png", out)
+    save_figure(fig, out, dpi=120)
     print(f"\ntrend: quadratic R² = {r2(c2):.5f}, linear R² = {r2(c1):.5f}, curvature {c2[0]:.3e}")
 
 

@@ -14,6 +14,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from pfsinter import read_series  # noqa: E402
+from pfsinter.atomic import save_figure  # noqa: E402
 
 out = sys.argv[1]
 png = sys.argv[2] if len(sys.argv) > 2 else os.path.join(out, "relaxation_time.png")
@@ -36,7 +37,5 @@ ax.set_xlabel("GB relaxation time t_r")
 ax.set_ylabel("shrinkage −e at t = 0.02")
 ax.legend()
 fig.tight_layout()
-tmp = png + ".tmp.png"
-fig.savefig(tmp, dpi=90)
-os.replace(tmp, png)
+save_figure(fig, png, dpi=90)
 print(f"plot: {png}")

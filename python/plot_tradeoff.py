@@ -18,6 +18,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__))))
 from pfsinter import Run  # noqa: E402
+from pfsinter.atomic import save_figure, write_text  # noqa: E402
 
 
 def middle_neck(directory, dx):
@@ -80,8 +81,7 @@ def main(out):
         lines.append(f"- {scene}: fastest configuration with strain error < 1 %: "
                      + (f"**{b['config']}** (speed-up {b['speedup']:.2f}, strain error {100 * b['e_strain']:.2f} %)"
                         if b else "none"))
-    with open(os.path.join(out, "tradeoff.md"), "w") as f:
-        f.write("\n".join(lines) + "\n")
+    write_text(os.path.join(out, "tradeoff.md"), "\n".join(lines) + "\n")
     print("\n".join(lines))
 
     import matplotlib
@@ -107,7 +107,7 @@ def main(out):
         ax.set_title(scene)
         ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "tradeoff.png"), dpi=120)
+    save_figure(fig, os.path.join(out, "tradeoff.png"), dpi=120)
 
 
 if __name__ == "__main__":

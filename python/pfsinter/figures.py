@@ -11,6 +11,7 @@ import numpy as np  # noqa: E402
 from scipy import ndimage  # noqa: E402
 
 from . import grains as gr  # noqa: E402
+from .atomic import save_figure  # noqa: E402
 from . import measures as ms  # noqa: E402
 from .reader import Run  # noqa: E402
 from .runinfo import scene_kind  # noqa: E402
@@ -211,11 +212,9 @@ FIGURES = [("grains", fig_grains), ("mu", fig_mu), ("energy", fig_energy), ("nec
 
 
 def save(fig, path):
-    tmp = path + ".tmp.png"
     fig.tight_layout()
-    fig.savefig(tmp, dpi=90)
+    save_figure(fig, path, dpi=90)
     plt.close(fig)
-    os.replace(tmp, path)
 
 
 def make_all(run_dir, out_dir, max_frames=40, log=print):

@@ -23,6 +23,8 @@ import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 
+from .atomic import write_text
+
 MARKER = "sweep_done.json"
 LOG = "pfsinter.log"
 
@@ -77,15 +79,6 @@ def _safe(value):
 def run_name(combo):
     """Directory name of one combination: name=value pairs in option-name order."""
     return "__".join(f"{n}={_safe(combo[n])}" for n in sorted(combo))
-
-
-def _atomic_write(path, text):
-    tmp = f"{path}.tmp{os.getpid()}.{threading.get_ident()}"
-    with open(tmp, "w", newline="") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
 
 
 PFS_ERROR = "pfsinter: error:"
@@ -203,7 +196,7 @@ class Sweep:
             stdout = e.stdout.decode() if isinstance(e.stdout, bytes) else (e.stdout or "")
             stderr = f"sweep: killed after {self.timeout} s"
         wall = time.monotonic() - t0
-        _atomic_write(os.path.join(run_dir, LOG), stdout + stderr)
+        write_text(os.path.join(run_dir, LOG), stdout + stderr)
         series = os.path.join(run_dir, "timeseries.csv")
         if code == 0 and not os.path.exists(series):
             code, stderr = "no_output", "sweep: run ended without timeseries.csv"
@@ -213,7 +206,7 @@ class Sweep:
             return row
         row.update(status="ok", error="")
         _merge_end_values(row, series)
-        _atomic_write(os.path.join(run_dir, MARKER),
+        write_text(os.path.join(run_dir, MARKER),
                       json.dumps({"command": cmd, "base_sha256": self.base_hash,
                                   "wall_s": row["wall_s"], "values": combo}, indent=1) + "\n")
         return row
@@ -260,5 +253,5 @@ class Sweep:
         w.writeheader()
         for r in rows:
             w.writerow(r)
-        _atomic_write(path, buf.getvalue())
+        write_text(path, buf.getvalue())
         self.csv_path = path

@@ -3,7 +3,8 @@
 the runs' own rows; runs whose rows fall on different steps are interpolated linearly onto
 the coarsest run's times, and the output says so; per scene only the meaningful quantities
 (strain for chains, density for packings, RRMSE for -displacement both); cost columns
-where the series has them; --dt, --end, --csv; one-line errors."""
+where the series has them; --dt, --end, --csv; one-line errors (an unwritable --csv
+included: no table printed)."""
 import csv
 import glob
 import os
@@ -178,9 +179,11 @@ expect(all(r["density"] == series_at(pk, r["time"], "density") for r in rows),
 for args, needle in (([os.path.join(scratch, "nope")], "nope"),
                      ([scratch], "holds no timeseries.csv"),
                      (["--dt", "-1", pk], "--dt"),
-                     (["--bogus", pk], "--bogus")):
+                     (["--bogus", pk], "--bogus"),
+                     (["--csv", os.path.join(scratch, "no_dir", "t.csv"), pk], "--csv")):
     p = tool("compare.py", *args)
     line = p.stderr.strip()
     expect(p.returncode == 1 and needle in line and "\n" not in line and not p.stdout,
            f"compare.py {' '.join(args[-2:])}: exit 1, one line: {line!r}")
+expect(not os.path.exists(os.path.join(scratch, "no_dir")), "an unwritable --csv leaves nothing behind")
 finish()
