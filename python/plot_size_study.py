@@ -17,10 +17,10 @@ the label-field contacts
 and coordination at the start and the end; then, at the earliest time every run reached, each
 run's density change, box strain and interior strain (the sizes compared at one time); then,
 per model and radius with two or more sizes, the three of each size at five times up to the
-latest time all its sizes reached, and their spread (largest less smallest, over the mean's
-magnitude): the size dependence, with three or more sizes also the spread of the two largest
-alone and a table of each successive pair's largest spread over those times (does the
-dependence shrink as the body grows?); then, per model and packing size run at two or more radii,
+latest time any of its sizes reached ("–" for a run that had not reached a time), and their
+spread (largest less smallest, over the mean's magnitude): the size dependence, with three or more sizes also the spread of the two largest
+alone and a table of each successive pair's largest spread over the times both reached (does
+the dependence shrink as the body grows?); then, per model and packing size run at two or more radii,
 the same three of each radius (larger grains densify more slowly?). The common-time table also
 gives the density change at fixed solid volume, ρ₀((1 + box strain)⁻³ − 1): the shrinkage alone,
 without the vapour's condensation. Figures: IMG_DIR/PREFIX_density.png,
@@ -190,12 +190,18 @@ def spread(values):
     return float(np.max(v) - np.min(v)) / m if m > 0 else float("nan")
 
 
+def reached(s, t):
+    """Whether a run's series got to time t (its last row, to round-off)."""
+    return s["time"][-1] >= t * (1 - 1e-9)
+
+
 def dependence(found, group, fractions):
     """Runs grouped by group(n, R, model) -> (key, member): per key with two or more members,
     the density change, box strain and interior strain (nan without grains.csv) of every member
-    at the given fractions of the latest time all of them reached, and their spread. Returns
-    {key: [(t, {member: (density change, box strain, interior strain)}, spread Δρ, spread box
-    strain, spread interior strain)]}."""
+    at the given fractions of the latest time any of them reached (None for a member that had
+    not reached that time: a run still going or cut short), and their spread (nan unless every
+    member reached the time). Returns {key: [(t, {member: (density change, box strain,
+    interior strain) or None}, spread Δρ, spread box strain, spread interior strain)]}."""
     groups = {}
     for (n, r, model), s in found.items():
         key, member = group(n, r, model)
@@ -204,31 +210,36 @@ def dependence(found, group, fractions):
     for key, members in groups.items():
         if len(members) < 2:
             continue
-        tc = min(s["time"][-1] for s in members.values())
+        t_end = max(s["time"][-1] for s in members.values())
         rows = []
-        for t in tc * np.asarray(fractions, dtype=float):
+        for t in t_end * np.asarray(fractions, dtype=float):
             at = {m: (float(np.interp(t, s["time"], s["density"]) - s["density"][0]),
-                      float(np.interp(t, s["time"], s["box_strain"])), interior_at(s, t))
+                      float(np.interp(t, s["time"], s["box_strain"])), interior_at(s, t)) if reached(s, t) else None
                   for m, s in sorted(members.items())}
-            rows.append((float(t), at, *(spread([v[k] for v in at.values()]) for k in range(3))))
+            full = all(v is not None for v in at.values())
+            rows.append((float(t), at, *(spread([v[k] for v in at.values()]) if full else float("nan")
+                                          for k in range(3))))
         out[key] = rows
     return out
 
 
 def size_dependence(found, times=5):
     """Per (radius, model) with two or more packing sizes: {(R, model): rows by size n} at
-    `times` times evenly up to the common end."""
+    `times` times evenly up to the latest end."""
     return dependence(found, lambda n, r, model: ((r, model), n), np.arange(1, times + 1) / times)
 
 
 def radius_dependence(found, fractions=(0.05, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0)):
     """Per (packing size, model) run at two or more radii: {(n, model): rows by radius R}, at
-    these fractions of the common end (the early ones: larger grains start slower)."""
+    these fractions of the latest end (the early ones: larger grains start slower)."""
     return dependence(found, lambda n, r, model: ((n, model), r or 0), fractions)
 
 
 def pair_spread(at, a, b):
-    """The spread of members a and b's (density change, box strain, interior strain)."""
+    """The spread of members a and b's (density change, box strain, interior strain); nan
+    where either had not reached the time."""
+    if at[a] is None or at[b] is None:
+        return (float("nan"),) * 3
     return tuple(spread([at[a][k], at[b][k]]) for k in range(3))
 
 
@@ -241,13 +252,16 @@ def largest_two(at):
 
 def successive(rows):
     """Per pair of successive members (a, b): the largest spread of the two over the rows'
-    times, for the density change, box strain and interior strain (nan-free maxima; nan where
-    undefined at every time). How the size dependence shrinks as the body grows."""
+    times both reached, for the density change, box strain and interior strain (nan-free
+    maxima; nan where undefined at every time), and the last of those times (nan if none).
+    How the size dependence shrinks as the body grows."""
     members = sorted(rows[0][1])
     out = {}
     for a, b in zip(members, members[1:]):
         per = np.array([pair_spread(at, a, b) for _, at, *_ in rows], dtype=float)
-        out[(a, b)] = tuple(float(np.nanmax(c)) if np.isfinite(c).any() else float("nan") for c in per.T)
+        both = [t for t, at, *_ in rows if at[a] is not None and at[b] is not None]
+        out[(a, b)] = tuple(float(np.nanmax(c)) if np.isfinite(c).any() else float("nan") for c in per.T) + (
+            both[-1] if both else float("nan"),)
     return out
 
 
@@ -262,14 +276,23 @@ def print_dependence(title, column, rows):
     print("|---|" + "---|" * (len(members) + 3 + three))
     for t, at, sd, se, si in rows:
         top = (" " + " / ".join(whole_pct(v) for v in largest_two(at)) + " |") if three else ""
-        print(f"| {t:.4g} | " + " | ".join(f"{d:+.4f} / {100 * e:+.2f} % / {pct(i)}" for d, e, i in at.values())
+        print(f"| {t:.4g} | " + " | ".join("–" if v is None else f"{v[0]:+.4f} / {100 * v[1]:+.2f} % / {pct(v[2])}"
+                                           for v in at.values())
               + " | " + " | ".join(whole_pct(v) for v in (sd, se, si)) + " |" + top)
+    short = [m for m in members if rows[-1][1][m] is None]
+    if short:
+        last = {m: max(t for t, at, *_ in rows if at[m] is not None) if any(at[m] is not None for _, at, *_ in rows)
+                else 0.0 for m in short}
+        print("\n– in a column: that run had not reached the time (" +
+              "; ".join(f"{column(m)}: compared to t = {last[m]:.4g}" for m in short) +
+              "); the spreads that need it are – from there.")
     if three:
-        print(f"\n{title}, successive sizes: the largest spread of the two over these times\n")
-        print("| sizes | Δρ | box strain | interior strain |")
-        print("|---|---|---|---|")
+        print(f"\n{title}, successive sizes: the largest spread of the two over the times both reached\n")
+        print("| sizes | Δρ | box strain | interior strain | to t |")
+        print("|---|---|---|---|---|")
         for (a, b), v in successive(rows).items():
-            print(f"| {column(a)} / {column(b)} | " + " | ".join(whole_pct(x) for x in v) + " |")
+            print(f"| {column(a)} / {column(b)} | " + " | ".join(whole_pct(x) for x in v[:3])
+                  + f" | {v[3]:.4g} |")
 
 
 def whole_pct(v):

@@ -361,7 +361,8 @@ with open(log, "w") as f:
             "pfsinter: memory: about 884 MB estimated for 2 ranks (244 B per cell)\n")
 expect(plot_size_study.ranks_of(log) == "1, 2", f"size study: ranks of the segments {plot_size_study.ranks_of(log)}")
 # Size dependence: two sizes of one model with known linear curves (Δρ = a t, strain = −b t),
-# one run alone (no comparison), times up to the shorter run's end.
+# one run alone (no comparison), times up to the longer run's end: past the shorter run's end
+# it has no values and there is no spread.
 def fake(a, b, t_end, rho0=0.4, c=None):
     t = np.linspace(0, t_end, 21)
     s = {"time": t, "density": rho0 + a * t, "box_strain": -b * t}
@@ -373,29 +374,35 @@ sd = plot_size_study.size_dependence({(50, 8, "mdi"): fake(2.0, 1.0, 0.04, c=1.0
                                       (100, 8, "mdi"): fake(3.0, 1.0, 0.02, 0.45, c=3.0),
                                       (50, 8, "do"): fake(1.0, 0.0, 0.04)}, times=4)
 rows = sd.get((8, "mdi"), [])
-expect(list(sd) == [(8, "mdi")] and len(rows) == 4 and abs(rows[-1][0] - 0.02) < 1e-12
-       and abs(rows[-1][1][50][0] - 0.04) < 1e-12 and abs(rows[-1][1][100][0] - 0.06) < 1e-12
-       and abs(rows[-1][2] - 0.4) < 1e-12 and rows[-1][3] == 0.0 and abs(rows[0][0] - 0.005) < 1e-12,
+expect(list(sd) == [(8, "mdi")] and len(rows) == 4 and abs(rows[1][0] - 0.02) < 1e-12
+       and abs(rows[1][1][50][0] - 0.04) < 1e-12 and abs(rows[1][1][100][0] - 0.06) < 1e-12
+       and abs(rows[1][2] - 0.4) < 1e-12 and rows[1][3] == 0.0 and abs(rows[0][0] - 0.01) < 1e-12,
        f"size study: density change 0.04 / 0.06 at t = 0.02 (the shorter run's end), spread 0.02 / 0.05 = 40 %, "
-       f"equal strains spread 0 ({rows[-1] if rows else None})")
-expect(abs(rows[-1][1][50][2] + 0.02) < 1e-12 and abs(rows[-1][1][100][2] + 0.06) < 1e-12
-       and abs(rows[-1][4] - 1.0) < 1e-12,
-       f"size study: interior strains -0.02 / -0.06 at t = 0.02, spread 0.04 / 0.04 = 100 % ({rows[-1] if rows else None})")
+       f"equal strains spread 0 ({rows[1] if rows else None})")
+expect(abs(rows[1][1][50][2] + 0.02) < 1e-12 and abs(rows[1][1][100][2] + 0.06) < 1e-12
+       and abs(rows[1][4] - 1.0) < 1e-12,
+       f"size study: interior strains -0.02 / -0.06 at t = 0.02, spread 0.04 / 0.04 = 100 % ({rows[1] if rows else None})")
+expect(len(rows) == 4 and abs(rows[-1][0] - 0.04) < 1e-12 and rows[2][1][100] is None
+       and abs(rows[-1][1][50][0] - 0.08) < 1e-12 and all(np.isnan(v) for v in rows[-1][2:]),
+       f"size study: at t = 0.03, 0.04 the shorter run has no values, the longer its own, no spread "
+       f"({rows[-1] if rows else None})")
 sd = plot_size_study.size_dependence({(50, 8, "mdi"): fake(2.0, 1.0, 0.04, c=1.0),
                                       (100, 8, "mdi"): fake(3.0, 1.0, 0.02, 0.45)}, times=2)
-expect(np.isnan(sd[(8, "mdi")][-1][4]) and np.isnan(sd[(8, "mdi")][-1][1][100][2]),
+expect(np.isnan(sd[(8, "mdi")][0][4]) and np.isnan(sd[(8, "mdi")][0][1][100][2]),
        "size study: a size without grains.csv has no interior strain, and no spread of it")
 # Particle size: one packing size at two radii, the larger radius shrinking half as fast; the
 # other model, at one radius only, is no comparison.
 rd = plot_size_study.radius_dependence({(50, 8, "mdi"): fake(2.0, 2.0, 0.04), (50, 12, "mdi"): fake(1.0, 1.0, 0.03),
                                         (100, 8, "mdi"): fake(2.0, 2.0, 0.04), (50, 8, "do"): fake(1.0, 0.0, 0.04)},
-                                       fractions=(0.1, 0.5, 1.0))
+                                       fractions=(0.1, 0.75, 1.0))
 rows = rd.get((50, "mdi"), [])
-expect(list(rd) == [(50, "mdi")] and len(rows) == 3 and abs(rows[0][0] - 0.003) < 1e-12
-       and abs(rows[-1][0] - 0.03) < 1e-12
-       and list(rows[-1][1]) == [8, 12] and abs(rows[-1][1][8][1] + 0.06) < 1e-12
-       and abs(rows[-1][1][12][1] + 0.03) < 1e-12 and abs(rows[-1][3] - 0.03 / 0.045) < 1e-12,
-       f"size study: box strains -6 % / -3 % at R = 8 / 12 at t = 0.03, spread 0.03 / 0.045 ({rows[-1] if rows else None})")
+expect(list(rd) == [(50, "mdi")] and len(rows) == 3 and abs(rows[0][0] - 0.004) < 1e-12
+       and abs(rows[1][0] - 0.03) < 1e-12
+       and list(rows[1][1]) == [8, 12] and abs(rows[1][1][8][1] + 0.06) < 1e-12
+       and abs(rows[1][1][12][1] + 0.03) < 1e-12 and abs(rows[1][3] - 0.03 / 0.045) < 1e-12
+       and abs(rows[-1][0] - 0.04) < 1e-12 and rows[-1][1][12] is None,
+       f"size study: box strains -6 % / -3 % at R = 8 / 12 at t = 0.03 (R = 12's end), spread 0.03 / 0.045; "
+       f"none for R = 12 at 0.04 ({rows[1] if rows else None})")
 tg = [plot_size_study.time_to_gain([0, 1, 2], [0.5, 0.55, 0.65]),
       plot_size_study.time_to_gain([0, 1, 2], [0.5, 0.55, 0.59])]
 expect(abs(tg[0] - 1.5) < 1e-12 and np.isnan(tg[1]),
@@ -409,8 +416,15 @@ expect(lt[0] == 0 and abs(lt[1] - 0.4) < 1e-12 and np.isnan(lt[2]),
 sc = plot_size_study.successive([(0.1, at1), (0.2, at2)])
 expect(list(sc) == [(50, 100), (100, 250)] and abs(sc[(50, 100)][0] - 1.0) < 1e-12
        and abs(sc[(50, 100)][2] - 1.0) < 1e-12 and abs(sc[(100, 250)][1] - 0.4) < 1e-12
-       and np.isnan(sc[(100, 250)][2]),
+       and np.isnan(sc[(100, 250)][2]) and sc[(50, 100)][3] == 0.2 and sc[(100, 250)][3] == 0.2,
        f"size study: successive sizes, the largest spread over the times {sc}")
+# The largest size had not reached the second time: its pair compares the first time alone.
+at2_short = {**at2, 250: None}
+sc = plot_size_study.successive([(0.1, at1), (0.2, at2_short)])
+lt = plot_size_study.largest_two(at2_short)
+expect(abs(sc[(100, 250)][1] - 0.4) < 1e-12 and sc[(100, 250)][0] == 0 and sc[(100, 250)][3] == 0.1
+       and sc[(50, 100)][3] == 0.2 and all(np.isnan(v) for v in lt),
+       f"size study: a size short of a time is left out of its pairs there {sc} {lt}")
 expect(abs(plot_size_study.fixed_solid_change(0.5, -0.1) - 0.5 * (1 / 0.729 - 1)) < 1e-15
        and plot_size_study.fixed_solid_change(0.5, 0.0) == 0.0,
        "size study: the density change at fixed solid volume of a 10 % linear shrinkage, ρ0 (1/0.9³ − 1)")
