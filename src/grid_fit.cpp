@@ -38,9 +38,9 @@ PerCell scheme_cost(const std::string& ts_type) {
 PerCell motion_cost(const std::string& /*motion*/) { return {0, 0}; }
 
 constexpr double kFixedPerRank = 44e6;    // PETSc, MPI, HDF5 and the program (measured)
-// -diffusion_substeps: (μ, M) global and ghosted, 16 B each, and the 2-dof DMDA's scatter and
-// map (measured 60 B per cell in all, whatever the dof of the state).
-constexpr double kSubstepsPerCell = 60;
+// -diffusion_substeps: μ global and ghosted, M ghosted, μ before the substeps (8 B each), and
+// the 1-dof DMDA's scatter and map (measured 52 B per cell in all, whatever the dof of the state).
+constexpr double kSubstepsPerCell = 52;
 
 // A frame write's buffers: one slab of at most Output::kSlabCells of the rank's cells.
 double output_bytes_per_rank(const RunShape& r, int ranks) {

@@ -5,7 +5,8 @@
 // sweep advances φ and the advective part of c over a step up to N× that limit (Lie
 // splitting), and this module then advances c by ∇·(M∇μ) over the same step in as many
 // explicit substeps as the new state's diffusion limit needs, with φ, so h_S and M, held at
-// the new state: per substep only μ and M of one 2-dof field are read, not the cell's phases.
+// the new state: per substep only μ (exchanged) and M (ghosted once) are read, not the
+// cell's phases.
 // First order in Δt like the step itself; ∫c is kept to round-off (every face flux is added
 // to one side and taken from the other).
 #pragma once
@@ -31,7 +32,7 @@ int diffusion_substep_count(double dt, double limit, double dt_factor);
 
 class DiffusionSubsteps {
  public:
-  // A 2-dof DMDA (μ, M) of g's layout and its global and ghosted vectors.
+  // A 1-dof DMDA of g's layout: μ global and ghosted, M ghosted.
   PetscErrorCode setup(const Grid& g);
   PetscErrorCode destroy();
   // c of U advanced by ∇·(M∇μ) over dt in n substeps, φ fixed; `nonfinite` gets the cells
@@ -42,7 +43,7 @@ class DiffusionSubsteps {
 
  private:
   DM da_ = nullptr;
-  Vec A_ = nullptr, Aloc_ = nullptr;
+  Vec mu_ = nullptr, muloc_ = nullptr, mobloc_ = nullptr;
   std::vector<double> mu0_;  // μ of the owned cells before the substeps (c moves by χ Δμ)
 };
 

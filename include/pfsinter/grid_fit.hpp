@@ -15,7 +15,7 @@ struct RunShape {
   std::string ts_type = "euler";
   std::string motion = "do";  // do | advmu | mdi | imposed
   bool output = false;
-  bool substeps = false;     // -diffusion_substeps > 1: the (μ, M) field and its 2-dof DMDA
+  bool substeps = false;     // -diffusion_substeps > 1: μ and M fields and their 1-dof DMDA
 };
 
 // The state's doubles per cell for N_max pairs (grid.hpp: N_max values, ⌈N_max/3⌉ packed id
