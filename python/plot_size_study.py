@@ -281,8 +281,7 @@ def print_dependence(title, column, rows):
               + " | " + " | ".join(whole_pct(v) for v in (sd, se, si)) + " |" + top)
     short = [m for m in members if rows[-1][1][m] is None]
     if short:
-        last = {m: max(t for t, at, *_ in rows if at[m] is not None) if any(at[m] is not None for _, at, *_ in rows)
-                else 0.0 for m in short}
+        last = {m: max((t for t, at, *_ in rows if at[m] is not None), default=0.0) for m in short}
         print("\n– in a column: that run had not reached the time (" +
               "; ".join(f"{column(m)}: compared to t = {last[m]:.4g}" for m in short) +
               "); the spreads that need it are – from there.")
