@@ -23,7 +23,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from pfsinter import Run  # noqa: E402
-from pfsinter.atomic import save_figure  # noqa: E402
+from pfsinter.figures import save  # noqa: E402
 from pfsinter import grains as gr  # noqa: E402
 from pfsinter import measures as ms  # noqa: E402
 from pfsinter.runinfo import scene_kind  # noqa: E402
@@ -151,9 +151,7 @@ def summary(run_dir, png):
         if a.has_data() and not a.get_xlabel():
             a.set_xlabel("time")
     fig.suptitle(f"{run_dir}: scene {kind or 'unknown'}", fontsize=10)
-    fig.tight_layout()
-    save_figure(fig, png, dpi=90)
-    plt.close(fig)
+    save(fig, png)
     return kind, ax
 
 

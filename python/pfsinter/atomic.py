@@ -13,19 +13,32 @@ def _replacing(path, suffix=""):
     """Yields a temporary path beside `path`; on a clean exit it is synced and renamed to
     `path`, on an error removed. A unique name, so concurrent writers do not collide."""
     path = os.fspath(path)
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp" + suffix,
-                               dir=os.path.dirname(path) or ".")
-    os.close(fd)
+    tmp = None
     try:
+        fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".",
+                                   suffix=".tmp" + suffix, dir=os.path.dirname(path) or ".")
+        os.close(fd)
         yield tmp
         with open(tmp, "rb+") as f:
             os.fsync(f.fileno())
         os.chmod(tmp, 0o644)  # mkstemp's 0600 would make the data unreadable to others
         os.replace(tmp, path)
+    except OSError as e:
+        _remove(tmp)
+        # The caller asked for `path`: an error of the temporary (not creatable in an unwritable
+        # or missing folder, a full disk) names `path`, not a hidden name the caller never saw.
+        if tmp is None or e.filename == tmp:
+            raise OSError(e.errno, e.strerror, path) from None
+        raise
     except BaseException:
+        _remove(tmp)
+        raise
+
+
+def _remove(tmp):
+    if tmp is not None:
         with contextlib.suppress(FileNotFoundError):
             os.remove(tmp)
-        raise
 
 
 def write_text(path, text):

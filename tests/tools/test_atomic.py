@@ -70,12 +70,16 @@ expect(raised and content(path) == b"a,b\n3,4\n" and not leftovers(),
 copy_file(path, os.path.join(scratch, "copy.csv"))
 expect(content(os.path.join(scratch, "copy.csv")) == b"a,b\n3,4\n" and not leftovers(), "copy_file copies")
 
+missing = os.path.join(scratch, "no_dir", "x.csv")
 try:
-    write_text(os.path.join(scratch, "no_dir", "x.csv"), "x")
-    raised = False
-except OSError:
-    raised = True
-expect(raised and not os.path.exists(os.path.join(scratch, "no_dir")), "a target in a missing folder raises OSError")
+    write_text(missing, "x")
+    raised = None
+except OSError as e:
+    raised = e
+expect(isinstance(raised, FileNotFoundError) and not os.path.exists(os.path.join(scratch, "no_dir")),
+       "a target in a missing folder raises FileNotFoundError")
+expect(raised is not None and raised.filename == missing,
+       f"the error names the target, not the temporary: {getattr(raised, 'filename', None)}")
 
 # --- a real figure: the extension picks the format (the temporary's name ends in .tmp.png) ---
 import matplotlib  # noqa: E402

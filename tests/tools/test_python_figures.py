@@ -470,6 +470,15 @@ p = subprocess.run([sys.executable, COLLECT, os.path.join(study, "nope"), os.pat
 expect(p.returncode != 0 and len(p.stderr.strip().splitlines()) == 1 and "nope" in p.stderr
        and not os.path.exists(os.path.join(scratch, "collect2")),
        f"collect_study_run: a missing run is one line naming it, nothing written ({p.stderr!r})")
+# A destination that cannot take the file (its grains.csv a folder): one line naming that
+# target, not the hidden temporary the write went through, and no temporary left.
+blocked = os.path.join(scratch, "collect3")
+os.makedirs(os.path.join(blocked, "50_r8_mdi", "grains.csv"))
+p = subprocess.run([sys.executable, COLLECT, crun, blocked], capture_output=True, text=True)
+line = p.stderr.strip()
+expect(p.returncode != 0 and "\n" not in line and "50_r8_mdi/grains.csv:" in line and ".tmp" not in line
+       and os.listdir(os.path.join(blocked, "50_r8_mdi")) == ["grains.csv"],
+       f"collect_study_run: an unusable target is one line naming it, no temporary left ({line!r})")
 # --- plot_resolution_study.py: the table and the differences against the reference ---
 res = os.path.join(scratch, "resolution")
 t = np.linspace(0, 0.01, 11)
