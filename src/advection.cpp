@@ -41,6 +41,61 @@ void face_values(const double* uu, const double* u, const double* d, int n, Limi
   }
 }
 
+void ListedFaces::resize(int n) {
+  const size_t faces = 6 * static_cast<size_t>(n);  // ≤ 2·dim faces per phase
+  w.resize(faces);
+  uu.resize(2 * faces), u.resize(2 * faces), d.resize(2 * faces), f.resize(2 * faces);
+  first.resize(static_cast<size_t>(n) + 1);
+}
+
+void listed_advection(const Grid& g, const PetscInt ijk[3], const double* tab_v, const double* tab_h,
+                      int stride, int n, const double* const* vel, Limiter l, ListedFaces* s,
+                      double* sum_v, double* sum_h) {
+  // Every face of every advected phase (φ and h: two reconstructions) into one table.
+  int ni = 0;
+  for (int a = 0; a < n; ++a) {
+    s->first[a] = ni;
+    if (!vel[a]) continue;
+    for (int d = 0; d < g.dim; ++d) {
+      const double vf = vel[a][d];
+      if (vf == 0.0) continue;
+      const int m1 = 1 + 4 * d, m2 = m1 + 1, p1 = m1 + 2, p2 = m1 + 3;
+      for (int side = -1; side <= 1; side += 2) {
+        const PetscInt nb_index = ijk[d] + side;
+        if (nb_index < 0 || nb_index >= g.N[d]) continue;
+        const int lo = side < 0 ? m1 : 0, hi = side < 0 ? 0 : p1;
+        const PetscInt lo_idx = side < 0 ? ijk[d] - 1 : ijk[d];
+        // Upwind cell, its upstream neighbour (the upwind cell itself where that is outside
+        // the domain: first order) and the downwind cell.
+        int tu, tuu, td;
+        if (vf > 0) {
+          tu = lo, td = hi, tuu = lo_idx - 1 >= 0 ? (side < 0 ? m2 : m1) : lo;
+        } else {
+          tu = hi, td = lo, tuu = lo_idx + 2 < g.N[d] ? (side < 0 ? p1 : p2) : hi;
+        }
+        const size_t su = static_cast<size_t>(tu) * stride + a, suu = static_cast<size_t>(tuu) * stride + a,
+                     sd = static_cast<size_t>(td) * stride + a;
+        s->w[ni] = side * vf;
+        s->uu[2 * ni] = tab_v[suu], s->u[2 * ni] = tab_v[su], s->d[2 * ni] = tab_v[sd];
+        s->uu[2 * ni + 1] = tab_h[suu], s->u[2 * ni + 1] = tab_h[su], s->d[2 * ni + 1] = tab_h[sd];
+        ++ni;
+      }
+    }
+  }
+  s->first[n] = ni;
+  face_values(s->uu.data(), s->u.data(), s->d.data(), 2 * ni, l, s->f.data());
+  for (int a = 0; a < n; ++a) {
+    if (!vel[a]) continue;
+    double d1 = 0, d2 = 0;
+    for (int t = s->first[a]; t < s->first[a + 1]; ++t) {
+      d1 += s->w[t] * s->f[2 * t];
+      d2 += s->w[t] * s->f[2 * t + 1];
+    }
+    sum_v[a] = d1;
+    sum_h[a] = d2;
+  }
+}
+
 double advective_divergence(const Grid& g, const Box& b, const Stencil& st,
                             const AdvectionField& a, int grain, const double* q, int stride,
                             PetscInt i, PetscInt j, PetscInt k) {

@@ -226,17 +226,19 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
   // The active grains: those of the cell and its (up to 6) face neighbours.
   constexpr int kActive = 7 * kMaxPhases;
   int active[kActive];
-  double pc[1 + kActive], dphi[1 + kActive];
+  double pc[1 + kActive], dphi[1 + kActive], sum_v[kActive], sum_h[kActive];
+  const double* vel[kActive];
+  ListedFaces faces;
+  faces.resize(kActive);
   // Their φ and h at the 13 cells of the upwind stencil (row t: the cell, then 1 + 4d + {0, 1,
   // 2, 3} for −1, −2, +1, +2 along d, the sweep's layout), gathered once per cell: the face
-  // reconstructions then read rows instead of searching each cell's ids (bit-identical).
+  // reconstructions (listed_advection, the sweep's) then read rows, not each cell's ids.
   std::vector<double> tab_v(13 * static_cast<size_t>(kActive)), tab_h(tab_v.size());
   std::vector<int> pos(adv.velocity.size(), -1);  // grain id → active index, −1 elsewhere
   const int row_of[5] = {1, 0, 0, 2, 3};  // offset −2, −1, (0), +1, +2 along d → t − 1 − 4d
   PairTable pairs;
   CellPhases ph, nb;
   PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
-    const PetscScalar* uc = u + c * dof;
     positive_phases(*w, c, u, dof, &ph);
     if (ph.n == 0) return;  // vapour only
     const SweepWork::Derived& dc = w->at(c);
@@ -279,44 +281,17 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
           for (int o = -2; o <= 2; ++o)
             if (o != 0 && ijk[d] + o >= 0 && ijk[d] + o < g.N[d])
               gather(1 + 4 * d + row_of[o + 2], c + o * st.stride(d));
+        for (int q = 0; q < na; ++q) vel[q] = adv.v(active[q]);
+        listed_advection(g, ijk, tab_v.data(), tab_h.data(), na, na, vel, adv.limiter, &faces, sum_v, sum_h);
         int nc = 1;
         double dcs = 0, mn = 0;
         pc[0] = dc.phi_v;
         dphi[0] = 0;
         for (int q = 0; q < na; ++q) {
-          const int gr = active[q];
-          pc[nc] = value_of(g, uc, gr);
-          // advective_divergence_pair's faces, order and arithmetic, on the rows.
-          auto T = [&](const std::vector<double>& tab, int d, int o) {
-            return tab[static_cast<size_t>(o == 0 ? 0 : 1 + 4 * d + row_of[o + 2]) * na + q];
-          };
-          const double* v = adv.v(gr);
-          double d1 = 0, d2 = 0;
-          for (int d = 0; d < g.dim; ++d) {
-            const double vf = v[d];
-            for (int side = -1; side <= 1; side += 2) {
-              const PetscInt nb_index = ijk[d] + side;
-              if (nb_index < 0 || nb_index >= g.N[d]) continue;
-              if (vf == 0.0) continue;
-              const int lo = side < 0 ? -1 : 0, hi = side < 0 ? 0 : 1;  // offsets along d
-              const PetscInt lo_idx = ijk[d] + lo;
-              double f1, f2;
-              if (vf > 0) {
-                const bool has = lo_idx - 1 >= 0;
-                f1 = face_value(has ? T(tab_v, d, lo - 1) : 0.0, T(tab_v, d, lo), T(tab_v, d, hi), has, adv.limiter);
-                f2 = face_value(has ? T(tab_h, d, lo - 1) : 0.0, T(tab_h, d, lo), T(tab_h, d, hi), has, adv.limiter);
-              } else {
-                const bool has = lo_idx + 2 < g.N[d];
-                f1 = face_value(has ? T(tab_v, d, hi + 1) : 0.0, T(tab_v, d, hi), T(tab_v, d, lo), has, adv.limiter);
-                f2 = face_value(has ? T(tab_h, d, hi + 1) : 0.0, T(tab_h, d, hi), T(tab_h, d, lo), has, adv.limiter);
-              }
-              d1 += side * vf * f1;
-              d2 += side * vf * f2;
-            }
-          }
-          dphi[nc] = -(d1 / g.dx);
+          pc[nc] = tab_v[static_cast<size_t>(q)];  // row 0: the cell
+          dphi[nc] = -(sum_v[q] / g.dx);
           mn += dphi[nc];
-          dcs -= d2 / g.dx;
+          dcs -= sum_h[q] / g.dx;
           ++nc;
         }
         for (int q = 0; q < na; ++q) pos[static_cast<size_t>(active[q])] = -1;

@@ -137,10 +137,11 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
   // each listed grain's place in the list (−1: not listed, set per cell and reset after it) and
   // the cell's grains.
   std::vector<double> tab_v(13 * static_cast<size_t>(n)), tab_h(advect ? tab_v.size() : 0);
-  // The face reconstructions of one cell: ≤ 2·dim faces of each listed phase, φ and h each.
-  const size_t faces = advect ? 6 * static_cast<size_t>(n) : 0;
-  std::vector<double> adv_w(faces), adv_uu(2 * faces), adv_u(2 * faces), adv_d(2 * faces), adv_f(2 * faces);
-  std::vector<int> adv_first(n + 1);
+  // The advection of one cell: the listed phases' velocities, face reconstructions and sums.
+  ListedFaces adv_faces;
+  if (advect) adv_faces.resize(n);
+  std::vector<const double*> adv_vel(n);
+  std::vector<double> adv_sv(n), adv_sh(n);
   std::vector<int> pos_of(static_cast<size_t>(g.n_grains), -1), grains_of(7 * static_cast<size_t>(g.nmax));
   double flops = 0;
   PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
@@ -307,51 +308,18 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
                   if (at >= 0 && at < g.N[d]) row(1 + 4 * d + o);
                 }
               // Every face reconstruction of every listed grain (its φ and its h at 2·dim
-              // faces) gathered into rows of one table, evaluated in one branch-free pass
-              // (face_values), then summed per grain in advective_divergence_pair's order.
-              int ni = 0, grains = 0;
+              // faces) in one branch-free pass, summed per grain.
+              int grains = 0;
               for (int a = 0; a < na; ++a) {
-                adv_first[a] = ni;
-                if (model::is_vapour(list[a])) continue;
-                const double* v = adv->v(list[a] - 1);
-                ++grains;
-                for (int d = 0; d < g.dim; ++d) {
-                  const double vf = v[d];
-                  if (vf == 0.0) continue;
-                  const int m1 = 1 + 4 * d, m2 = m1 + 1, p1 = m1 + 2, p2 = m1 + 3;
-                  for (int side = -1; side <= 1; side += 2) {
-                    const PetscInt nb_index = ijk[d] + side;
-                    if (nb_index < 0 || nb_index >= g.N[d]) continue;
-                    const int lo = side < 0 ? m1 : 0, hi = side < 0 ? 0 : p1;
-                    const PetscInt lo_idx = side < 0 ? ijk[d] - 1 : ijk[d];
-                    // Upwind cell, its upstream neighbour (the upwind cell itself where that
-                    // is outside the domain: first order) and the downwind cell.
-                    int tu, tuu, td;
-                    if (vf > 0) {
-                      tu = lo, td = hi, tuu = lo_idx - 1 >= 0 ? (side < 0 ? m2 : m1) : lo;
-                    } else {
-                      tu = hi, td = lo, tuu = lo_idx + 2 < g.N[d] ? (side < 0 ? p1 : p2) : hi;
-                    }
-                    const size_t su = static_cast<size_t>(tu) * n + a, suu = static_cast<size_t>(tuu) * n + a,
-                                 sd = static_cast<size_t>(td) * n + a;
-                    adv_w[ni] = side * vf;
-                    adv_uu[2 * ni] = tab_v[suu], adv_u[2 * ni] = tab_v[su], adv_d[2 * ni] = tab_v[sd];
-                    adv_uu[2 * ni + 1] = tab_h[suu], adv_u[2 * ni + 1] = tab_h[su], adv_d[2 * ni + 1] = tab_h[sd];
-                    ++ni;
-                  }
-                }
+                adv_vel[a] = model::is_vapour(list[a]) ? nullptr : adv->v(list[a] - 1);
+                grains += adv_vel[a] != nullptr;
               }
-              adv_first[na] = ni;
-              face_values(adv_uu.data(), adv_u.data(), adv_d.data(), 2 * ni, adv->limiter, adv_f.data());
+              listed_advection(g, ijk, tab_v.data(), tab_h.data(), n, na, adv_vel.data(), adv->limiter,
+                               &adv_faces, adv_sv.data(), adv_sh.data());
               for (int a = 0; a < na; ++a) {
-                if (model::is_vapour(list[a])) continue;
-                double d1 = 0, d2 = 0;
-                for (int t = adv_first[a]; t < adv_first[a + 1]; ++t) {
-                  d1 += adv_w[t] * adv_f[2 * t];
-                  d2 += adv_w[t] * adv_f[2 * t + 1];
-                }
-                a_s[a] = d1 / g.dx;
-                dc -= d2 / g.dx;
+                if (!adv_vel[a]) continue;
+                a_s[a] = adv_sv[a] / g.dx;
+                dc -= adv_sh[a] / g.dx;
               }
               model::advective_rates_supported(sup.data(), list.data(), na, a_s.data(), m,
                                                adv_rate.data(), iscratch.data());

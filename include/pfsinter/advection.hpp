@@ -39,6 +39,25 @@ inline double face_value(double uu, double u, double d, bool has_uu, Limiter l) 
 // branches so that the loop vectorises (the sweep's advection: 12 faces per grain and cell).
 void face_values(const double* uu, const double* u, const double* d, int n, Limiter l, double* f);
 
+// Scratch of listed_advection for up to n listed phases, sized once (nothing allocated per cell).
+struct ListedFaces {
+  std::vector<double> w, uu, u, d, f;
+  std::vector<int> first;
+  void resize(int n);
+};
+
+// The advective flux sums Σ_faces ±v q_f (the caller divides by Δx) of n listed phases' φ and
+// h at cell ijk, read from 13-row tables: phase a's value in row t at tab[t * stride + a], row
+// 0 the cell, 1 + 4d + {0, 1, 2, 3} the cells −1, −2, +1, +2 along d (rows outside the domain
+// are not read). vel[a] is phase a's velocity, nullptr for one that is not advected (the
+// vapour: its sums are not written). advective_divergence_pair's faces, order and arithmetic
+// (to round-off: the compiler contracts into FMAs differently), the reconstructions of all
+// phases in one branch-free pass (face_values): the fused sweep and the MDi response pass
+// (gb_response) share it.
+void listed_advection(const Grid& g, const PetscInt ijk[3], const double* tab_v, const double* tab_h,
+                      int stride, int n, const double* const* vel, Limiter l, ListedFaces* s,
+                      double* sum_v, double* sum_h);
+
 // Grain velocities as the RHS sees them: per grain id (the stored ids name the grain of every
 // phase, so no owner lookup). Empty (`active == false`) in the DO model.
 struct AdvectionField {
