@@ -1,6 +1,7 @@
 // Advection operator and the sign conventions of the velocity models.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -57,6 +58,75 @@ TEST(Advection, BatchedFaceValuesEqualFaceValue) {
       if (i % 11 == 0) EXPECT_EQ(f[i], face_value(0.0, u[i], d[i], false, l));
     }
   }
+}
+
+// The sweep's and the response pass's advection (listed_advection, the faces of all listed
+// phases from 13-row tables) equals the scalar reference advective_divergence at every cell of
+// a small 3D grid, the domain's faces and corners included: velocities of both signs, a
+// component at rest, every limiter, φ and h with plateaus and extrema. Rows outside the domain
+// hold NaN (never read), and a phase without a velocity (the vapour) is left untouched.
+TEST(Advection, ListedAdvectionEqualsTheScalarReference) {
+  Grid g;
+  const PetscInt N[3] = {6, 5, 7};
+  ASSERT_EQ(grid_create(PETSC_COMM_WORLD, 3, N, 4, 4, 1.0, 2, &g), 0);
+  Box b;
+  ASSERT_EQ(grid_box(g, &b), 0);
+  const Stencil st(g, b);
+  const int n = 4;  // the vapour (no velocity) and grains 0, 1, 2
+  AdvectionField adv;
+  adv.active = true;
+  adv.velocity = {{0.7, -0.3, 0.0}, {-1.1, 0.4, 0.25}, {0.0, 0.0, -0.6}};
+  // q(phase, cell): plateaus (rounded to 0.25 on some cells) and extrema from a hash.
+  auto q = [](int which, int a, PetscInt i, PetscInt j, PetscInt k) {
+    const unsigned h = static_cast<unsigned>((i * 73856093) ^ (j * 19349663) ^ (k * 83492791) ^ (a * 2654435761u) ^ which);
+    const double v = (h % 1000) / 1000.0;
+    return (h >> 12) % 3 == 0 ? std::round(4 * v) / 4 : v;
+  };
+  std::vector<std::vector<double>> field(2 * n, std::vector<double>(static_cast<size_t>(b.ghosted_cells()), 0.0));
+  for (PetscInt k = b.gs[2]; k < b.gs[2] + b.gm[2]; ++k)
+    for (PetscInt j = b.gs[1]; j < b.gs[1] + b.gm[1]; ++j)
+      for (PetscInt i = b.gs[0]; i < b.gs[0] + b.gm[0]; ++i)
+        for (int a = 0; a < n; ++a)
+          for (int which = 0; which < 2; ++which)
+            field[2 * a + which][static_cast<size_t>(b.gindex(i, j, k))] = q(which, a, i, j, k);
+  std::vector<double> tv(13 * n), th(13 * n), sv(n), sh(n);
+  std::vector<const double*> vel = {nullptr, adv.v(0), adv.v(1), adv.v(2)};
+  ListedFaces faces;
+  faces.resize(n);
+  int cells = 0;
+  for (Limiter l : {Limiter::Upwind, Limiter::Minmod, Limiter::VanLeer, Limiter::MC}) {
+    adv.limiter = l;
+    for (PetscInt k = b.xs[2]; k < b.xs[2] + b.xm[2]; ++k)
+      for (PetscInt j = b.xs[1]; j < b.xs[1] + b.xm[1]; ++j)
+        for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) {
+          const PetscInt ijk[3] = {i, j, k};
+          std::fill(tv.begin(), tv.end(), NAN);
+          std::fill(th.begin(), th.end(), NAN);
+          auto row = [&](int t, PetscInt c) {
+            for (int a = 0; a < n; ++a) tv[t * n + a] = field[2 * a][c], th[t * n + a] = field[2 * a + 1][c];
+          };
+          const PetscInt c = b.gindex(i, j, k);
+          row(0, c);
+          const int offs[4] = {-1, -2, 1, 2};
+          for (int d = 0; d < 3; ++d)
+            for (int o = 0; o < 4; ++o)
+              if (ijk[d] + offs[o] >= 0 && ijk[d] + offs[o] < N[d]) row(1 + 4 * d + o, c + offs[o] * st.stride(d));
+          sv[0] = sh[0] = -7.0;  // the vapour's: not written
+          listed_advection(g, ijk, tv.data(), th.data(), n, n, vel.data(), l, &faces, sv.data(), sh.data());
+          EXPECT_EQ(sv[0], -7.0);
+          EXPECT_EQ(sh[0], -7.0);
+          for (int a = 1; a < n; ++a) {
+            const double rv = advective_divergence(g, b, st, adv, a - 1, field[2 * a].data(), 1, i, j, k);
+            const double rh = advective_divergence(g, b, st, adv, a - 1, field[2 * a + 1].data(), 1, i, j, k);
+            ASSERT_TRUE(std::isfinite(sv[a]) && std::isfinite(sh[a])) << i << " " << j << " " << k;
+            EXPECT_NEAR(sv[a] / g.dx, rv, 1e-14) << "phase " << a << " cell " << i << " " << j << " " << k;
+            EXPECT_NEAR(sh[a] / g.dx, rh, 1e-14) << "phase " << a << " cell " << i << " " << j << " " << k;
+          }
+          ++cells;
+        }
+  }
+  EXPECT_EQ(cells, 4 * b.owned_cells());
+  grid_destroy(&g);
 }
 
 namespace {
