@@ -55,3 +55,5 @@ add_test(NAME contact_bad_negative_sigma COMMAND ${PFS_TOOL_TEST} error ${PFS_TO
 add_test(NAME contact_bad_missing_file COMMAND ${PFS_TOOL_TEST} error ${PFS_TOOL} "cannot read packing file '/nonexistent.cloud'" -packing /nonexistent.cloud)
 add_test(NAME contact_bad_unknown_option COMMAND ${PFS_TOOL_TEST} error ${PFS_TOOL} "unknown or unused option -xi_sigmaa" -lattice square -xi_sigmaa 1)
 add_test(NAME contact_bad_no_input COMMAND ${PFS_TOOL_TEST} error ${PFS_TOOL} "give -packing FILE or -lattice")
+add_test(NAME contact_bad_ksp_type COMMAND ${PFS_TOOL_TEST} error ${PFS_TOOL} "option -contact_ksp_type: .gmres. cannot solve the rectangular" -lattice square -contact_ksp_type gmres)
+add_test(NAME contact_bad_pc_type COMMAND ${PFS_TOOL_TEST} error ${PFS_TOOL} "option -contact_pc_type: .jacobi. needs a square matrix" -lattice square -contact_pc_type jacobi)

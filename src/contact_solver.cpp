@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "pfsinter/options.hpp"
 
@@ -51,25 +52,59 @@ PetscErrorCode assemble_contact_matrix(MPI_Comm comm, PetscInt ncols_local, Pets
   PetscFunctionReturn(0);
 }
 
+// The contact KSP's type, preconditioner and defaults, then the -contact_* options.
+PetscErrorCode configure_contact_ksp(KSP ksp, PetscInt n_grains) {
+  PetscFunctionBeginUser;
+  PetscCall(KSPSetOptionsPrefix(ksp, "contact_"));
+  PetscCall(KSPSetType(ksp, KSPLSQR));
+  PC pc;
+  PetscCall(KSPGetPC(ksp, &pc));
+  PetscCall(PCSetType(pc, PCNONE));
+  PetscCall(KSPSetTolerances(ksp, 1e-12, PETSC_DEFAULT, PETSC_DEFAULT, std::max<PetscInt>(10000, 10 * n_grains)));
+  PetscCall(KSPSetFromOptions(ksp));
+  PetscFunctionReturn(0);
+}
+
 // LSQR without preconditioner; tight defaults because the linear fit is judged against it.
 PetscErrorCode create_lsqr(MPI_Comm comm, Mat C, PetscInt n_grains, KSP* ksp) {
   PetscFunctionBeginUser;
   PetscCall(KSPCreate(comm, ksp));
-  PetscCall(KSPSetOptionsPrefix(*ksp, "contact_"));
   PetscCall(KSPSetOperators(*ksp, C, C));
-  PetscCall(KSPSetType(*ksp, KSPLSQR));
-  PC pc;
-  PetscCall(KSPGetPC(*ksp, &pc));
-  PetscCall(PCSetType(pc, PCNONE));
-  PetscCall(KSPSetTolerances(*ksp, 1e-12, PETSC_DEFAULT, PETSC_DEFAULT,
-                             std::max<PetscInt>(10000, 10 * n_grains)));
-  PetscCall(KSPSetFromOptions(*ksp));
+  PetscCall(configure_contact_ksp(*ksp, n_grains));
   // Zero initial guess is what makes LSQR return the minimum-norm solution: not optional.
   PetscCall(KSPSetInitialGuessNonzero(*ksp, PETSC_FALSE));
   PetscFunctionReturn(0);
 }
 
 }  // namespace
+
+void check_contact_ksp_options(MPI_Comm comm) {
+  KSP probe;
+  std::string ksp_type, pc_type;
+  parse_petsc_options([&]() -> PetscErrorCode {
+    PetscFunctionBeginUser;
+    PetscCall(KSPCreate(comm, &probe));
+    PetscCall(configure_contact_ksp(probe, 1));
+    KSPType kt;
+    PC pc;
+    PCType pt;
+    PetscCall(KSPGetType(probe, &kt));
+    PetscCall(KSPGetPC(probe, &pc));
+    PetscCall(PCGetType(pc, &pt));
+    ksp_type = kt ? kt : "";
+    pc_type = pt ? pt : PCNONE;
+    PetscCall(KSPDestroy(&probe));
+    PetscFunctionReturn(0);
+  });
+  // C is rectangular (boundaries × grains): a square-system Krylov method or preconditioner
+  // stops PETSc with a size mismatch. LSQR from a zero guess gives the minimum-norm solution.
+  if (ksp_type != KSPLSQR)
+    throw InputError("option -contact_ksp_type: '" + ksp_type +
+                     "' cannot solve the rectangular contact system C u = Δu (only lsqr)");
+  if (pc_type != PCNONE)
+    throw InputError("option -contact_pc_type: '" + pc_type +
+                     "' needs a square matrix; the contact system's C is rectangular (none)");
+}
 
 PetscErrorCode ContactSolver::build(const GrainTable& t, const ContactSet& c, const Ownership& own) {
   PetscFunctionBeginUser;

@@ -43,12 +43,7 @@ PetscErrorCode GrainMotion::init(const Grid& g, const Scene& s, Vec U) {
   if (p_.model == MotionModel::MDi) {
     // The contact KSP is built at the first velocity update; configuring one now reads the
     // -contact_* options before set-up checks for unused options, and fails early on bad ones.
-    KSP probe;
-    PetscCall(KSPCreate(comm_, &probe));
-    PetscCall(KSPSetOptionsPrefix(probe, "contact_"));
-    PetscCall(KSPSetType(probe, KSPLSQR));
-    parse_petsc_options([&] { return KSPSetFromOptions(probe); });
-    PetscCall(KSPDestroy(&probe));
+    check_contact_ksp_options(comm_);
   }
   PetscFunctionReturn(0);
 }

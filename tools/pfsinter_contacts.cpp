@@ -127,6 +127,7 @@ PetscErrorCode run(const Options& o) {
   int size = 1, rank = 0;
   PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
   PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  check_contact_ksp_options(PETSC_COMM_WORLD);  // a bad -contact_* is one line, before any output
   const Study s = load(o);
   const auto method = parse_displacement_method(o.choice("displacement"));
   const Ownership own = o.choice("partition") == "metis" ? ownership_metis(s.grains.size(), s.contacts, size)

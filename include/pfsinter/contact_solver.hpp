@@ -30,6 +30,11 @@ struct Displacements {
   const std::vector<Vec3>& used() const { return method == DisplacementMethod::Linear ? linear : lsqr; }
 };
 
+// Reads the -contact_* options into a probe KSP and throws InputError (naming the option) for
+// a bad value or a type that cannot take the rectangular C: -contact_ksp_type must be lsqr,
+// -contact_pc_type none. Before a run, so that no PETSc error comes from the first solve.
+void check_contact_ksp_options(MPI_Comm comm);
+
 // Owns C (B×N, MPIAIJ), the KSP (prefix "contact_", type lsqr, pc none) and the vectors.
 // build() once per contact set, solve() per right-hand side.
 class ContactSolver {

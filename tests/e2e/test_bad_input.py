@@ -82,6 +82,9 @@ cases = [
     (["-ts_adapt_type", "foo"], "-ts_adapt_type"),
     (["-ts_max_time", "abc"], "-ts_max_time"),
     (["-model", "mdi", "-contact_ksp_type", "foo"], "-contact_ksp_type"),
+    # Valid PETSc types that cannot take the rectangular contact matrix (PETSc stopped with a trace).
+    (["-model", "mdi", "-contact_ksp_type", "gmres"], "-contact_ksp_type: 'gmres' cannot solve the rectangular"),
+    (["-model", "mdi", "-contact_pc_type", "jacobi"], "-contact_pc_type: 'jacobi' needs a square matrix"),
     # End time and step count.
     (["-ts_max_time", "-1"], "-ts_max_time"),
     (["-ts_max_time", "0"], "-ts_max_time"),
