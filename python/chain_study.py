@@ -27,6 +27,7 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from pfsinter import read_series  # noqa: E402
 from pfsinter.atomic import save_figure  # noqa: E402
+from pfsinter import cli  # noqa: E402
 
 VARIANTS = ["emission", "absorb", "advmu", "global", "linear", "linear_absorb"]
 LABEL = {"emission": "MDi, the paper's choices (per-boundary mu_hat, emission, LSQR)",
@@ -78,9 +79,11 @@ def fit_inf(ns, es):
 
 
 def main():
+    if len(sys.argv) < 2:
+        cli.fail("chain_study", "usage: chain_study.py OUT [IMG]")
     out = sys.argv[1]
     img = sys.argv[2] if len(sys.argv) > 2 else out
-    runs = load(out)
+    runs = cli.need("chain_study", load(out), f"finished runs (disc|block)_<n>_<variant>/done in {out}")
     for shape in ("disc", "block"):
         here = {k: v for k, v in runs.items() if k[0] == shape}
         if not here:
@@ -161,4 +164,5 @@ def main():
         plt.close(fig2)
 
 
-main()
+if __name__ == "__main__":
+    cli.run("chain_study", main)

@@ -14,6 +14,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from pfsinter import read_series  # noqa: E402
+from pfsinter import cli  # noqa: E402
 
 
 def end_strain(run):
@@ -49,7 +50,11 @@ def order(e):
 
 
 def main():
+    if len(sys.argv) < 4 or sys.argv[1] not in ("dt", "resolution"):
+        cli.fail("convergence_table", "usage: convergence_table.py dt|resolution OUT SERIES...")
     kind, out, series = sys.argv[1], sys.argv[2], sys.argv[3:]
+    if not os.path.isdir(out):
+        cli.fail("convergence_table", f"{out}: no such directory")
     levels = ["1", "0.5", "0.25", "0.125"] if kind == "dt" else ["10", "20", "40"]
     tag = "f" if kind == "dt" else "R"
     head = "dt_factor" if kind == "dt" else "R [voxels]"
@@ -75,4 +80,5 @@ def main():
         print(f"| {name} | " + " | ".join(cells) + f" | {', '.join(o)} | {ext} | {err0} |")
 
 
-main()
+if __name__ == "__main__":
+    cli.run("convergence_table", main)

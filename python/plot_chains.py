@@ -22,6 +22,7 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from pfsinter import read_series  # noqa: E402
 from pfsinter.atomic import save_figure  # noqa: E402
+from pfsinter import cli  # noqa: E402
 
 
 def grains_at_last_time(path):
@@ -53,12 +54,13 @@ def main():
         sys.exit(__doc__)
     out = sys.argv[1]
     img = sys.argv[2] if len(sys.argv) > 2 else os.path.join(out, "img")
-    os.makedirs(img, exist_ok=True)
     runs = {}
     for d in glob.glob(os.path.join(out, "*_chain_*_*")):
         m = re.match(r"(disc|block)_chain_(\d+)_(mdi|advmu)$", os.path.basename(d))
         if m and os.path.exists(os.path.join(d, "timeseries.csv")):
             runs[(m.group(1), int(m.group(2)), m.group(3))] = d
+    cli.need("plot_chains", runs, f"chain runs (disc|block)_chain_<n>_<model>/timeseries.csv in {out}")
+    os.makedirs(img, exist_ok=True)
     for shape in ("disc", "block"):
         keys = sorted(k for k in runs if k[0] == shape)
         if not keys:
@@ -90,7 +92,7 @@ def main():
         ax[0].set_ylabel("shrinkage −e(t) (barycentres of first and last grain)")
         ax[0].legend(fontsize=7, ncol=2)
         ax[1].set_xlabel("relative barycentre X_r")
-        ax[1].set_ylabel(f"grain velocity v_x at t_e")
+        ax[1].set_ylabel("grain velocity v_x at t_e")
         ax[1].legend(fontsize=7, ncol=2)
         fig.suptitle(f"{shape} chains: MDi (x) and ADV-mu (o)")
         fig.tight_layout()
@@ -98,4 +100,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    cli.run("plot_chains", main)

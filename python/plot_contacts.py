@@ -19,6 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from pfsinter.atomic import save_figure  # noqa: E402
+from pfsinter import cli  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SIZES = [51, 102, 212, 316, 603, 1037, 3076, 6140, 10245]
@@ -130,4 +131,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    cli.run("plot_contacts", main)

@@ -27,6 +27,7 @@ from pfsinter.figures import save  # noqa: E402
 from pfsinter import grains as gr  # noqa: E402
 from pfsinter import measures as ms  # noqa: E402
 from pfsinter.runinfo import scene_kind  # noqa: E402
+from pfsinter import cli  # noqa: E402
 
 
 def plane(a):
@@ -164,4 +165,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    cli.run("plot_run", main)

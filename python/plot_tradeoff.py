@@ -19,6 +19,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__))))
 from pfsinter import Run  # noqa: E402
 from pfsinter.atomic import save_figure, write_text  # noqa: E402
+from pfsinter import cli  # noqa: E402
 
 
 def middle_neck(directory, dx):
@@ -111,4 +112,4 @@ def main(out):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "out/tradeoff")
+    cli.run("plot_tradeoff", main, sys.argv[1] if len(sys.argv) > 1 else "out/tradeoff")

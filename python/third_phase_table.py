@@ -11,6 +11,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from pfsinter.reader import read_series  # noqa: E402
+from pfsinter import cli  # noqa: E402
 
 
 def bound(log):
@@ -26,6 +27,7 @@ def fmt(b):
 
 def main(out):
     runs = [d for d in glob.glob(os.path.join(out, "packing_g*")) if os.path.isdir(d)]
+    cli.need("third_phase_table", runs, f"runs packing_g<gamma> in {out}")
     runs.sort(key=lambda d: float(d.split("_g")[-1]))
     rows = []
     for d in runs:
@@ -47,4 +49,6 @@ def main(out):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    if len(sys.argv) != 2:
+        cli.fail("third_phase_table", "usage: third_phase_table.py OUT")
+    cli.run("third_phase_table", main, sys.argv[1])
