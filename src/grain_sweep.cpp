@@ -252,15 +252,20 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
         // Active: the phases with a positive value at the cell or a face neighbour.
         const FaceNeighbours f = st.faces(i, j, k);
         bool vapour = dc.phi_v > 0;
+        // Each grain once (pos marks it, as the sweep's list does), then ascending ids: a
+        // handful, so an insertion sort.
         int na = 0;
-        for (int e = 0; e < ph.n; ++e) active[na++] = ph.id[e];
+        auto add = [&](int id) {
+          if (pos[static_cast<size_t>(id)] < 0) pos[static_cast<size_t>(id)] = 0, active[na++] = id;
+        };
+        for (int e = 0; e < ph.n; ++e) add(ph.id[e]);
         for (int q = 0; q < f.count; ++q) {
           vapour = vapour || w->at(f.idx[q]).phi_v > 0;
           positive_phases(*w, f.idx[q], u, dof, &nb);
-          for (int e = 0; e < nb.n; ++e) active[na++] = nb.id[e];
+          for (int e = 0; e < nb.n; ++e) add(nb.id[e]);
         }
-        std::sort(active, active + na);
-        na = static_cast<int>(std::unique(active, active + na) - active);
+        for (int x = 1; x < na; ++x)
+          for (int y = x; y > 0 && active[y - 1] > active[y]; --y) std::swap(active[y - 1], active[y]);
         for (int q = 0; q < na; ++q) pos[static_cast<size_t>(active[q])] = q;
         const PetscInt ijk[3] = {i, j, k};
         auto gather = [&](int t, PetscInt cc) {
