@@ -83,17 +83,19 @@ void positive_phases(const SweepWork& w, PetscInt c, const PetscScalar* u, int d
 // ∇(φ_a − φ_b) by central differences; a neighbour outside the domain is the mirror image of
 // the cell itself (zero-flux boundary), so the one-sided difference is halved there
 // (gb_integrals' rule).
-Vec3 grad_difference(const Grid& g, const Box& b, const PetscScalar* u, const PetscInt ijk[3], int ga,
-                     int gb) {
+// The values are read with the ring's decoded ids (SweepWork::value), not by decoding the
+// cell's id words once per value.
+Vec3 grad_difference(const Grid& g, const Box& b, const SweepWork& w, const PetscScalar* u,
+                     const PetscInt ijk[3], int ga, int gb) {
   Vec3 gr = {0, 0, 0};
   const int dof = g.dof();
   for (int d = 0; d < g.dim; ++d) {
     PetscInt lo[3] = {ijk[0], ijk[1], ijk[2]}, hi[3] = {ijk[0], ijk[1], ijk[2]};
     lo[d] = std::max<PetscInt>(ijk[d] - 1, 0);
     hi[d] = std::min<PetscInt>(ijk[d] + 1, g.N[d] - 1);
-    const PetscScalar* ph = u + b.gindex(hi[0], hi[1], hi[2]) * dof;
-    const PetscScalar* pl = u + b.gindex(lo[0], lo[1], lo[2]) * dof;
-    gr[d] = ((value_of(g, ph, ga) - value_of(g, ph, gb)) - (value_of(g, pl, ga) - value_of(g, pl, gb))) /
+    const PetscInt ch = b.gindex(hi[0], hi[1], hi[2]), cl = b.gindex(lo[0], lo[1], lo[2]);
+    const PetscScalar *ph = u + ch * dof, *pl = u + cl * dof;
+    gr[d] = ((w.value(ch, ph, ga) - w.value(ch, ph, gb)) - (w.value(cl, pl, ga) - w.value(cl, pl, gb))) /
             (2.0 * g.dx);
   }
   return gr;
@@ -101,15 +103,15 @@ Vec3 grad_difference(const Grid& g, const Box& b, const PetscScalar* u, const Pe
 
 // ADV-μ's difference of one grain's φ (advmu_velocities' rule): central, one-sided at the
 // boundary.
-double grain_gradient(const Grid& g, const Box& b, const PetscScalar* u, const PetscInt ijk[3], int grain,
-                      int d) {
+double grain_gradient(const Grid& g, const Box& b, const SweepWork& w, const PetscScalar* u,
+                      const PetscInt ijk[3], int grain, int d) {
   const int dof = g.dof();
   const bool lo = ijk[d] > 0, hi = ijk[d] < g.N[d] - 1;
   PetscInt l[3] = {ijk[0], ijk[1], ijk[2]}, h[3] = {ijk[0], ijk[1], ijk[2]};
   if (lo) --l[d];
   if (hi) ++h[d];
-  const double pl = value_of(g, u + b.gindex(l[0], l[1], l[2]) * dof, grain),
-               ph = value_of(g, u + b.gindex(h[0], h[1], h[2]) * dof, grain);
+  const PetscInt cl = b.gindex(l[0], l[1], l[2]), ch = b.gindex(h[0], h[1], h[2]);
+  const double pl = w.value(cl, u + cl * dof, grain), ph = w.value(ch, u + ch * dof, grain);
   const double span = (lo && hi) ? 2.0 : ((lo || hi) ? 1.0 : 0.0);
   return span > 0 ? (ph - pl) / (span * g.dx) : 0.0;
 }
@@ -165,7 +167,7 @@ PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
       }
     if (spec.gb)
       gb_pairs(ph, dc.phi_v, spec.gbp, [&](int ga, int gb, double wgt) {
-        const Vec3 gr = grad_difference(g, b, u, ijk, ga, gb);
+        const Vec3 gr = grad_difference(g, b, *w, u, ijk, ga, gb);
         const double len = std::sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]);
         PairSum& ps = pairs.at(ga, gb);
         ps.V += wgt * dv;
@@ -184,7 +186,7 @@ PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
           if (ph.v[p] * ph.v[q] < spec.gbp.g_T) continue;
           const int g1 = ph.id[p], g2 = ph.id[q];
           for (int d = 0; d < g.dim; ++d) {
-            const double diff = grain_gradient(g, b, u, ijk, g1, d) - grain_gradient(g, b, u, ijk, g2, d);
+            const double diff = grain_gradient(g, b, *w, u, ijk, g1, d) - grain_gradient(g, b, *w, u, ijk, g2, d);
             out->advmu[6 * g1 + d] += dc.mu * diff * dv;
             out->advmu[6 * g1 + 3 + d] += diff * dv;
             out->advmu[6 * g2 + d] -= dc.mu * diff * dv;
