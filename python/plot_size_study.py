@@ -169,18 +169,32 @@ def fixed_solid_change(rho0, box_strain):
     return rho0 * ((1.0 + np.asarray(box_strain, dtype=float)) ** -3 - 1.0)
 
 
-def at_common_time(found):
-    """Each run's density change, the change at fixed solid volume, box strain and interior
-    strain at the earliest end time of all runs."""
-    tc = min(s["time"][-1] for s in found.values())
-    print(f"\nAt t = {tc:.4g}, the time every run reached:\n")
+def at_end_time(found):
+    """The study's end time (the latest a run reached) and, per run, its density change, the
+    change at fixed solid volume, box strain and interior strain there; None for a run that had
+    not got there (still going or cut short: the main table says how far it got)."""
+    te = max(s["time"][-1] for s in found.values())
+    rows = {}
+    for key, s in found.items():
+        if not reached(s, te):
+            rows[key] = None
+            continue
+        d = np.interp(te, s["time"], s["density"]) - s["density"][0]
+        e = np.interp(te, s["time"], s["box_strain"])
+        rows[key] = (d, fixed_solid_change(s["density"][0], e), e, interior_at(s, te))
+    return te, rows
+
+
+def print_end_time(found):
+    te, rows = at_end_time(found)
+    short = [k for k, v in rows.items() if v is None]
+    print(f"\nAt t = {te:.4g}, the end time" + (" (– : the run had not got there; the table above says how far it got)"
+                                              if short else ", which every run reached") + ":\n")
     print("| grains | R | model | density change | at fixed solid volume | box strain | interior strain |")
     print("|---|---|---|---|---|---|---|")
-    for (n, r, model), s in found.items():
-        d = np.interp(tc, s["time"], s["density"]) - s["density"][0]
-        e = np.interp(tc, s["time"], s["box_strain"])
-        print(f"| {n} | {r or '?'} | {LABEL[model]} | {d:+.4f} | {fixed_solid_change(s['density'][0], e):+.4f} | "
-              f"{100 * e:+.2f} % | {pct(interior_at(s, tc))} |")
+    for (n, r, model), v in rows.items():
+        cells = ["–"] * 4 if v is None else [f"{v[0]:+.4f}", f"{v[1]:+.4f}", f"{100 * v[2]:+.2f} %", pct(v[3])]
+        print(f"| {n} | {r or '?'} | {LABEL[model]} | " + " | ".join(cells) + " |")
 
 
 def spread(values):
@@ -290,8 +304,8 @@ def print_dependence(title, column, rows):
         print("| sizes | Δρ | box strain | interior strain | to t |")
         print("|---|---|---|---|---|")
         for (a, b), v in successive(rows).items():
-            print(f"| {column(a)} / {column(b)} | " + " | ".join(whole_pct(x) for x in v[:3])
-                  + f" | {v[3]:.4g} |")
+            to_t = f"{v[3]:.4g}" if np.isfinite(v[3]) else "–"
+            print(f"| {column(a)} / {column(b)} | " + " | ".join(whole_pct(x) for x in v[:3]) + f" | {to_t} |")
 
 
 def whole_pct(v):
@@ -382,7 +396,7 @@ def main():
     if not found:
         sys.exit(f"plot_size_study: no runs <n>[_r<R>]_<model>/timeseries.csv in {out_dir}")
     table(found)
-    at_common_time(found)
+    print_end_time(found)
     print_size_dependence(found)
     plot(found, img_dir, prefix)
     print(f"figures: {img_dir}/{prefix}_density.png, {img_dir}/{prefix}_density_change.png, "

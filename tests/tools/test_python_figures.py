@@ -428,6 +428,15 @@ expect(abs(sc[(100, 250)][1] - 0.4) < 1e-12 and sc[(100, 250)][0] == 0 and sc[(1
 expect(abs(plot_size_study.fixed_solid_change(0.5, -0.1) - 0.5 * (1 / 0.729 - 1)) < 1e-15
        and plot_size_study.fixed_solid_change(0.5, 0.0) == 0.0,
        "size study: the density change at fixed solid volume of a 10 % linear shrinkage, ρ0 (1/0.9³ − 1)")
+# The end-time table: at the latest end of all runs; a run short of it has no values there
+# (it used to cut every run's table to the shortest run's end).
+te, er = plot_size_study.at_end_time({(50, 8, "mdi"): fake(2.0, 1.0, 0.04), (100, 8, "mdi"): fake(3.0, 1.0, 0.02, 0.45)})
+expect(abs(te - 0.04) < 1e-15 and er[(100, 8, "mdi")] is None and abs(er[(50, 8, "mdi")][0] - 0.08) < 1e-12
+       and abs(er[(50, 8, "mdi")][2] + 0.04) < 1e-12 and np.isnan(er[(50, 8, "mdi")][3]),
+       f"size study: the end-time table at t = 0.04, the shorter run left out there ({te}, {er})")
+sc = plot_size_study.successive([(0.1, {50: (0.1, -0.01, -0.01), 100: None})])
+expect(np.isnan(sc[(50, 100)][3]) and all(np.isnan(v) for v in sc[(50, 100)][:3]),
+       f"size study: a pair never both reached has no spreads and no last time {sc}")
 # The script on a study directory: 50 grains at R = 8 and 12, 100 at R = 8 (MDi; box strain
 # −b t): the radius table, the density change at fixed solid volume, the figures.
 study = os.path.join(scratch, "size_study")
