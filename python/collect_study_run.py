@@ -10,11 +10,12 @@ DEST_DIR/<name>/{timeseries,interior,grains}.csv and DEST_DIR/<name>.log, each a
 import os
 import sys
 
+from pfsinter import cli
 from pfsinter.atomic import copy_file, write_text
 
 
 def fail(msg):
-    sys.exit(f"collect_study_run: {msg}")
+    cli.fail("collect_study_run", msg)
 
 
 def kept_times(times, every):
@@ -60,7 +61,7 @@ def main(argv):
             copy_file(os.path.join(run, "interior.csv"), os.path.join(out, "interior.csv"))
         copy_file(run + ".log", os.path.join(dest, name + ".log"))
     except OSError as e:
-        fail(f"{e.filename}: {e.strerror}")
+        fail(cli.describe(e))
     print(f"{name}: grains.csv {len(lines) - 1} rows -> {len(kept) - 1}")
 
 
