@@ -27,6 +27,7 @@ std::vector<double> boundary_responses(const std::vector<double>& resp, const st
   const double mean = nok > 0 ? rsum / nok : 1.0 / l0;  // the sharp GB: ΔD = δ/l0
   const double least = floor * mean;
   *counts = ResponseCounts{};
+  counts->mean = mean;
   for (size_t q = 0; q < n; ++q) {
     if (!ok[q]) {
       R[q] = mean;
@@ -35,6 +36,22 @@ std::vector<double> boundary_responses(const std::vector<double>& resp, const st
       R[q] = least;
       ++counts->floored;
     }
+  }
+  return R;
+}
+
+std::vector<double> reused_responses(const std::vector<BoundaryKey>& boundaries,
+                                     const std::map<BoundaryKey, double>& last, double mean,
+                                     ResponseCounts* counts) {
+  *counts = ResponseCounts{};
+  counts->mean = mean;
+  std::vector<double> R(boundaries.size(), mean);
+  for (size_t q = 0; q < boundaries.size(); ++q) {
+    const auto it = last.find(boundaries[q]);
+    if (it != last.end())
+      R[q] = it->second;
+    else
+      ++counts->unmeasured;
   }
   return R;
 }

@@ -110,6 +110,10 @@ std::vector<OptionSpec> pfsinter_option_table() {
        "least this fraction of the mean of all boundaries' (a fresh contact inside the neck "
        "surface measures almost none and would jump cells in one step); 0: as measured", {},
        "model=mdi"},
+      {"gb_response_interval", T::Int, "1", 1, 1e9, "updates",
+       "constraint form: velocity updates between measurements of the boundaries' response (a "
+       "trial contact solve and a pass over the GB cells); in between every boundary reuses its "
+       "last measured response, a new one the mean; 1: measured every update", {}, "model=mdi"},
       {"displacement", T::Choice, "lsqr", 0, 0, "",
        "contact solve: KSPLSQR, the linear-fit shortcut, or both (uses LSQR, logs RRMSE)",
        {"lsqr", "linear", "both"}, "model=mdi"},
@@ -292,6 +296,7 @@ Params read_params(const Options& o) {
                                                         : AbsorptionForm::Constraint;
   v.gb_vapour_max = o.real("gb_vapour_max");
   v.gb_response_floor = o.real("gb_response_floor");
+  v.gb_response_interval = static_cast<int>(o.integer("gb_response_interval"));
   v.mu_hat_truncated = o.choice("mu_hat_region") == "gT";
   v.interval = static_cast<int>(o.integer("velocity_interval"));
   v.disp_limit = o.real("disp_limit");

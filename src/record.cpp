@@ -254,6 +254,11 @@ PetscErrorCode stepper_summary(const Stepper& s, double wall) {
                           "pfsinter: -gb_response_floor %g: %lld boundary updates measured a response "
                           "below it and took it (fresh contacts)\n",
                           s.motion->params().gb_response_floor, s.floored));
+  if (s.motion && s.motion->params().gb_response_interval > 1)
+    PetscCall(PetscPrintf(comm,
+                          "pfsinter: -gb_response_interval %d: the boundaries' response measured on "
+                          "%lld of %lld velocity updates\n",
+                          s.motion->params().gb_response_interval, s.measurements, s.calibrations));
   // Grains that did not fit a cell's N_max entries (issue 14's overflow): said, not hidden.
   if (s.overflow_cells > 0 || s.relist_short > 0)
     PetscCall(PetscPrintf(comm,

@@ -340,6 +340,8 @@ PetscErrorCode pre_step(TS ts) {
       }
       if (s->motion_report.limit_factor < 1) ++s->limited_steps;
       s->floored += s->motion_report.floored;
+      s->calibrations += s->motion_report.calibrated;
+      s->measurements += s->motion_report.measured;
       s->time_lsqr += s->motion_report.lsqr_seconds;
       s->time_linear += s->motion_report.linear_seconds;
       s->lsqr_iterations += s->motion_report.lsqr_iterations;

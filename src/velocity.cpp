@@ -70,6 +70,11 @@ std::string GrainMotion::save_state() const {
   o << "boundary_jumps " << last_jumps_.size() << "\n";
   for (const auto& [key, jmp] : last_jumps_)
     o << key.first << " " << key.second << " " << jmp.j << " " << jmp.growing_flips << "\n";
+  if (has_responses_) {
+    o << "boundary_responses " << last_responses_.size() << " " << updates_since_response_ << " "
+      << response_mean_ << "\n";
+    for (const auto& [key, r] : last_responses_) o << key.first << " " << key.second << " " << r << "\n";
+  }
   return o.str();
 }
 
@@ -102,6 +107,27 @@ PetscErrorCode GrainMotion::load_state(std::istream& in, const std::string& file
     if (!(in >> a >> b >> jmp.j >> jmp.growing_flips))
       throw InputError("checkpoint " + file + ": boundary jump " + std::to_string(q) + " is malformed");
     last_jumps_[{a, b}] = jmp;
+  }
+  // Optional (written with -gb_response_interval > 1); without it the next update measures.
+  last_responses_.clear();
+  has_responses_ = false;
+  updates_since_response_ = 0;
+  const std::streampos here = in.tellg();
+  size_t nr = 0;
+  if (in >> key && key == "boundary_responses") {
+    if (!(in >> nr >> updates_since_response_ >> response_mean_))
+      throw InputError("checkpoint " + file + ": the 'boundary_responses' block is malformed");
+    for (size_t q = 0; q < nr; ++q) {
+      long long a, b;
+      double r;
+      if (!(in >> a >> b >> r))
+        throw InputError("checkpoint " + file + ": boundary response " + std::to_string(q) + " is malformed");
+      last_responses_[{a, b}] = r;
+    }
+    has_responses_ = true;
+  } else {
+    in.clear();
+    in.seekg(here);
   }
   has_pending_ = false;
   PetscFunctionReturn(0);
@@ -223,9 +249,10 @@ PetscErrorCode GrainMotion::solve_contacts(const Grid& g, const std::vector<Cont
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode GrainMotion::calibrate_jumps(const Grid& g, const ModelParams& m, const GbParams& gp,
-                                            Vec Uloc, double a, const std::vector<double>& deficit,
-                                            std::vector<Contact>* all, MotionReport* rep) {
+PetscErrorCode GrainMotion::measure_responses(const Grid& g, const ModelParams& m, const GbParams& gp,
+                                              Vec Uloc, const std::vector<double>& deficit,
+                                              std::vector<Contact>* all, std::vector<double>* R,
+                                              ResponseCounts* counts, MotionReport* rep) {
   PetscFunctionBeginUser;
   const double l0 = gb_l0(gp.eps);
   // Trial: a jump of l0 along every boundary's normal, in the direction its deficit asks for
@@ -258,8 +285,36 @@ PetscErrorCode GrainMotion::calibrate_jumps(const Grid& g, const ModelParams& m,
   }
   // A fresh contact measured far below the others (32× below the mean on the 500-grain body)
   // would jump 2.7 cells in one step, and the displacement limit would then slow every grain.
+  *R = boundary_responses(resp, jump, asked, l0, p_.gb_response_floor, counts);
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode GrainMotion::calibrate_jumps(const Grid& g, const ModelParams& m, const GbParams& gp,
+                                            Vec Uloc, double a, const std::vector<double>& deficit,
+                                            std::vector<Contact>* all, MotionReport* rep) {
+  PetscFunctionBeginUser;
+  const double l0 = gb_l0(gp.eps);
   ResponseCounts counts;
-  const std::vector<double> R = boundary_responses(resp, jump, asked, l0, p_.gb_response_floor, &counts);
+  std::vector<double> R;
+  const bool measure = !has_responses_ || ++updates_since_response_ >= p_.gb_response_interval;
+  if (measure) {
+    PetscCall(measure_responses(g, m, gp, Uloc, deficit, all, &R, &counts, rep));
+    if (!rep->failure.empty()) PetscFunctionReturn(0);
+    if (p_.gb_response_interval > 1) {  // kept for the updates until the next measurement
+      last_responses_.clear();
+      for (size_t q = 0; q < all->size(); ++q) last_responses_[{(*all)[q].a, (*all)[q].b}] = R[q];
+      response_mean_ = counts.mean;
+      has_responses_ = true;
+      updates_since_response_ = 0;
+    }
+  } else {
+    std::vector<BoundaryKey> keys;
+    keys.reserve(all->size());
+    for (const auto& c : *all) keys.emplace_back(c.a, c.b);
+    R = reused_responses(keys, last_responses_, response_mean_, &counts);
+  }
+  rep->calibrated = true;
+  rep->measured = measure;
   rep->unmeasured = counts.unmeasured;
   rep->floored = counts.floored;
   rep->gb_response_min = 1e300;

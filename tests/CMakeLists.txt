@@ -11,7 +11,7 @@ pfs_add_mpi_test(unit_2ranks 2 $<TARGET_FILE:pfsinter_unit>)
 # End-to-end physics and input checks: python scripts that run build/pfsinter.
 set(PFS_PY /usr/bin/python3)
 foreach(t IN ITEMS planar_interface gibbs_thomson gb_shrinkage two_particle ranks bad_input
-                  translation motion relaxation_time chain projection mdi_step imex imex_reject diffusion_substeps packing_neck packing_mdi checkpoint disk_full
+                  translation motion relaxation_time chain projection mdi_step imex imex_reject diffusion_substeps packing_neck packing_mdi gb_response_interval checkpoint disk_full
                   series dense_equivalence third_phase)
   add_test(NAME e2e_${t} COMMAND ${PFS_PY} ${CMAKE_CURRENT_SOURCE_DIR}/e2e/test_${t}.py
            $<TARGET_FILE:pfsinter> ${CMAKE_CURRENT_BINARY_DIR}/e2e_${t})

@@ -8,6 +8,8 @@
 // is measured from the advection, which is linear in the grains' velocities.
 #pragma once
 
+#include <map>
+#include <utility>
 #include <vector>
 
 namespace pfs {
@@ -25,9 +27,19 @@ double absorbed_fraction(double dt, double t_r, double f_omega);
 // cells for a small deficit. Counts the boundaries that took the mean and the floor.
 struct ResponseCounts {
   int unmeasured = 0, floored = 0;
+  double mean = 0;  // the measured mean (what the unmeasured took)
 };
 std::vector<double> boundary_responses(const std::vector<double>& resp, const std::vector<double>& jump,
                                        const std::vector<double>& asked, double l0, double floor,
                                        ResponseCounts* counts);
+
+// Between measurements (-gb_response_interval): boundary (a, b) keeps its last R, a boundary
+// the last measurement did not see takes that measurement's mean (counted as unmeasured). The
+// response changes with the neck's geometry, slowly against a step, and the constraint form
+// corrects a stale R on the next update (the deficit it leaves is measured again).
+using BoundaryKey = std::pair<long long, long long>;
+std::vector<double> reused_responses(const std::vector<BoundaryKey>& boundaries,
+                                     const std::map<BoundaryKey, double>& last, double mean,
+                                     ResponseCounts* counts);
 
 }  // namespace pfs

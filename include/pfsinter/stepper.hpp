@@ -65,6 +65,7 @@ struct Stepper {
   DiffusionSubsteps substeps;     // -diffusion_substeps > 1: the sub-cycled μ diffusion
   double substeps_done = 0;       // diffusion substeps taken (all attempts of this run)
   long long floored = 0;          // MDi boundary updates held at -gb_response_floor (this run)
+  long long calibrations = 0, measurements = 0;  // MDi updates, and those that measured R_b (this run)
   // Cells listing more than N_max grains (issue 14): the fused step drops the smallest (their
   // Σ φ dV in `dropped`), the general path's relist leaves candidates out (`relist_short`).
   double dropped = 0, overflow_cells = 0, relist_short = 0;

@@ -17,6 +17,7 @@
 #include "pfsinter/contact_solver.hpp"
 #include "pfsinter/contacts.hpp"
 #include "pfsinter/gb_integrals.hpp"
+#include "pfsinter/mdi_absorption.hpp"
 #include "pfsinter/params.hpp"
 #include "pfsinter/velocity_params.hpp"
 #include "pfsinter/grain_sweep.hpp"
@@ -48,6 +49,8 @@ struct MotionReport {
   double gb_response_min = 0, gb_response_max = 0;
   PetscInt unmeasured = 0;
   PetscInt floored = 0;       // boundaries measured below -gb_response_floor × the mean
+  bool calibrated = false;    // constraint form: jumps set from responses R_b ...
+  bool measured = false;      // ... measured on this update (not reused, -gb_response_interval)
   std::string failure;        // non-empty: the run cannot go on (contact solve failed,
                               // MDi's absorption oscillates)
 };
@@ -94,6 +97,10 @@ class GrainMotion {
   PetscErrorCode calibrate_jumps(const Grid& g, const ModelParams& m, const GbParams& gp, Vec Uloc,
                                  double a, const std::vector<double>& deficit,
                                  std::vector<Contact>* all, MotionReport* rep);
+  // The trial solve and the response pass: R_b of every boundary in `all` (its du overwritten).
+  PetscErrorCode measure_responses(const Grid& g, const ModelParams& m, const GbParams& gp, Vec Uloc,
+                                   const std::vector<double>& deficit, std::vector<Contact>* all,
+                                   std::vector<double>* R, ResponseCounts* counts, MotionReport* rep);
   void count_contacts(const std::vector<Contact>& all);
 
   MPI_Comm comm_;
@@ -113,6 +120,12 @@ class GrainMotion {
   };
   std::map<std::pair<PetscInt, PetscInt>, Jump> last_jumps_, pending_jumps_;
   bool has_pending_ = false;
+  // -gb_response_interval > 1: the last measured R_b per boundary, their mean, and the updates
+  // since that measurement (checkpointed, so that a restart measures when the run would).
+  std::map<BoundaryKey, double> last_responses_;
+  double response_mean_ = 0;
+  int updates_since_response_ = 0;
+  bool has_responses_ = false;
   // The last contact graph, its partition and components: C is rebuilt only when it changes.
   std::vector<std::pair<PetscInt, PetscInt>> last_pairs_;
   Ownership own_;

@@ -31,6 +31,7 @@ struct MotionParams {
   AbsorptionForm absorption = AbsorptionForm::Constraint;
   double gb_vapour_max = 1;    // MDi and ADV-μ: GB cells count only where φ_V ≤ this (1: all)
   double gb_response_floor = 0.25;  // MDi constraint form: R_b ≥ this × the mean measured R
+  int gb_response_interval = 1;     // MDi constraint form: velocity updates between R_b measurements
   bool mu_hat_truncated = false;  // μ̂ over the surface region φ_Vφ_s ≥ g_T only (default: all cells)
   int interval = 1;            // steps between velocity updates
   double disp_limit = 0.5;     // |u_g| ≤ C Δx per step (MDi), CFL number (ADV-μ, imposed)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <vector>
 
 #include "pfsinter/advection.hpp"
@@ -366,6 +367,23 @@ TEST(Absorption, ResponsesTakeTheMeanWhereUnmeasuredAndTheFloorWhereTiny) {
   R = boundary_responses({-1.0}, {0.5}, {1}, l0, 0.25, &n);
   EXPECT_EQ(R[0], 1 / l0);
   EXPECT_EQ(n.unmeasured, 1);
+  EXPECT_EQ(n.mean, 1 / l0);
+}
+
+// -gb_response_interval: between measurements a boundary keeps its R (floored or not), one the
+// last measurement did not see takes that measurement's mean and is counted.
+TEST(MdiAbsorption, ReusedResponsesKeepEachBoundarysAndGiveNewOnesTheMean) {
+  const std::map<BoundaryKey, double> last = {{{0, 1}, 2.0}, {{1, 2}, 0.5}, {{2, 5}, 3.0}};
+  ResponseCounts n;
+  const std::vector<double> R = reused_responses({{1, 2}, {0, 1}, {3, 4}, {2, 5}}, last, 1.75, &n);
+  ASSERT_EQ(R.size(), 4u);
+  EXPECT_EQ(R[0], 0.5);
+  EXPECT_EQ(R[1], 2.0);
+  EXPECT_EQ(R[2], 1.75);  // a fresh contact
+  EXPECT_EQ(R[3], 3.0);
+  EXPECT_EQ(n.unmeasured, 1);
+  EXPECT_EQ(n.floored, 0);
+  EXPECT_EQ(n.mean, 1.75);
 }
 
 TEST(SurfaceMean, WeightsOverAllCellsOrTheSurfaceRegion) {
