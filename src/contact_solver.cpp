@@ -79,8 +79,15 @@ PetscErrorCode create_lsqr(MPI_Comm comm, Mat C, PetscInt n_grains, KSP* ksp) {
 }  // namespace
 
 void check_contact_ksp_options(MPI_Comm comm) {
-  KSP probe;
+  KSP probe = nullptr;
   std::string ksp_type, pc_type;
+  // A bad option value throws out of the callback: the probe is destroyed on both paths.
+  struct Destroy {
+    KSP* k;
+    ~Destroy() {
+      if (*k) KSPDestroy(k);
+    }
+  } destroy{&probe};
   parse_petsc_options([&]() -> PetscErrorCode {
     PetscFunctionBeginUser;
     PetscCall(KSPCreate(comm, &probe));
