@@ -29,10 +29,11 @@ for rep in $(seq "${REPS:-2}"); do
     cp -r "$run" "$tmp/run"
     # shellcheck disable=SC2086  # the option set is a word list
     mpiexec --bind-to none -n "$ranks" "$build/pfsinter" -scene packing -packing "$packing" \
-      -radius "$radius" -model mdi -diffusion_substeps 4 -ts_max_steps $((step0 + steps)) \
+      -radius "$radius" -model mdi -diffusion_substeps 4 -ts_max_steps $((step0 + steps)) -ts_max_time 1e9 \
       -series_interval "$steps" -output_interval 1000000 -monitor_interval 1000000 \
       -checkpoint_interval 1000000 -coord_margin 4 $opts -output "$tmp/run" -restart "$tmp/run" \
       > "$tmp/log" 2>&1 || { echo "restart_options: the run with '$opts' failed:"; tail -3 "$tmp/log"; exit 1; }
+    grep -q "pfsinter: wall time .*fields 0.00 s" "$tmp/log" && { echo "restart_options: '$opts' took no step"; exit 1; }
     awk -v rep="$rep" -v i="$i" -v opts="$opts" '/pfsinter: wall time/ {
           printf "%s %s step %.2f wall %s fields %s velocities %s [%s]\n", rep, i, $7 + $13, $4, $7, $13, opts }' "$tmp/log"
   done
