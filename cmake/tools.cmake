@@ -23,7 +23,8 @@ add_test(NAME options_doc_check
                  ${CMAKE_CURRENT_BINARY_DIR}/tools_options_doc)
 
 # Python tools against real (small) runs of the program.
-foreach(t IN ITEMS atomic cli_errors sweep compare python_figures necks paraview_render)
+foreach(t IN ITEMS atomic cli_errors sweep compare python_figures necks paraview_render
+                  response_interval_table)
   add_test(NAME ${t}
            COMMAND ${PFS_TOOLS_PY} ${PFS_TOOLS_TEST_DIR}/test_${t}.py
                    $<TARGET_FILE:pfsinter> ${CMAKE_CURRENT_BINARY_DIR}/tools_${t})

@@ -39,6 +39,8 @@ CASES = [
     ("interior_density", [missing]), ("interior_density", [norows]),
     ("collect_study_run", [missing, os.path.join(missing, "dest")]),
     ("compare", [missing]),
+    ("response_interval_table", [missing, empty]), ("response_interval_table", [norows, norows]),
+    ("response_interval_table", [missing]),
 ]
 for tool, argv in CASES:
     p = subprocess.run([sys.executable, os.path.join(PY, tool + ".py")] + argv, capture_output=True, text=True)
