@@ -5,7 +5,9 @@ N_c = 2 + 11 f².
 
 usage: /usr/bin/python3 python/plot_size_study.py OUT_DIR [IMG_DIR [PREFIX]]
 OUT_DIR holds runs named <n>_<model> or <n>_r<R>_<model> (n grains, R the radius in voxels;
-model mdi, advmu or do). Prints one markdown row per run: how far it got (steps, time), its
+model mdi, advmu or do); <n>s_... is a shared DEM packing (polydisperse, denser): its rows are
+in the tables and figures, labelled "(DEM)", but it joins no size comparison with the
+generated monodisperse bodies. Prints one markdown row per run: how far it got (steps, time), its
 cells, ranks and wall time (summed over restarts), density at the start and the end, its
 change, the time it had gained 0.10, the linear shrinkage of the density's bounding box (box_strain), the solid volume
 ∫h_S at the end over the start (density ratio times box volume ratio: with c = h_S + χμ conserved
@@ -87,8 +89,19 @@ def total_wall(wall):
     return total + prev
 
 
+def shared(n):
+    """Whether a run key's packing is a shared DEM packing (its n is then the string "<n>s")."""
+    return isinstance(n, str)
+
+
+def grains_label(n):
+    """A packing's label: its grain count, "(DEM)" for a shared packing."""
+    return f"{n[:-1]} (DEM)" if shared(n) else f"{n}"
+
+
 def runs(out_dir):
-    """{(n, R, model): series} for every run directory with a time series (R None: not named)."""
+    """{(n, R, model): series} for every run directory with a time series (R None: not named;
+    n the string "<n>s" for a shared DEM packing, else the int grain count)."""
     found = {}
     for d in glob.glob(os.path.join(out_dir, "*_*")):
         m = re.fullmatch(r"(\d+)s?(?:_r(\d+))?_(mdi|advmu|do)", os.path.basename(d))
@@ -104,8 +117,11 @@ def runs(out_dir):
                 dens = os.path.join(d, "interior.csv")
                 if os.path.isfile(dens):
                     s["interior_density"] = read_series(dens)
-                found[(int(m.group(1)), int(m.group(2)) if m.group(2) else None, m.group(3))] = s
-    return dict(sorted(found.items(), key=lambda kv: (kv[0][1] or 0, kv[0][0], kv[0][2])))
+                base = os.path.basename(d).split("_")[0]
+                n = base if base.endswith("s") else int(base)
+                found[(n, int(m.group(2)) if m.group(2) else None, m.group(3))] = s
+    return dict(sorted(found.items(), key=lambda kv: (kv[0][1] or 0, int(str(kv[0][0]).rstrip("s")),
+                                                      shared(kv[0][0]), kv[0][2])))
 
 
 def interior_at(s, t):
@@ -121,7 +137,7 @@ def pct(v):
 
 
 def name(n, r, model):
-    return f"{n} grains{f', R = {r}' if r else ''}, {LABEL[model]}"
+    return f"{grains_label(n)} grains{f', R = {r}' if r else ''}, {LABEL[model]}"
 
 
 def time_to_gain(time, density, gain=GAIN):
@@ -155,7 +171,7 @@ def table(found):
         gain_t = "–" if not np.isfinite(tg) else f"{tg:.3g}"
         idens = (f"{di['interior_density'][0]:.4f} → {di['interior_density'][-1]:.4f}" if ends
                  else f"{di['interior_density'][0]:.4f} → –" if di is not None else "–")
-        print(f"| {n} | {r or '?'} | {LABEL[model]} | {cells} | {int(s['step'][-1])} | {s['time'][-1]:.4g} | "
+        print(f"| {grains_label(n)} | {r or '?'} | {LABEL[model]} | {cells} | {int(s['step'][-1])} | {s['time'][-1]:.4g} | "
               f"{s['ranks']} | {wall:.0f} | {d0:.4f} | {d1:.4f} | {d1 - d0:+.4f} | {gain_t} | {100 * s['box_strain'][-1]:+.2f} % | "
               f"{solid:.4f} | {inner} | {idens} | "
               f"{int(s['contacts'][0])} → "
@@ -194,7 +210,7 @@ def print_end_time(found):
     print("|---|---|---|---|---|---|---|")
     for (n, r, model), v in rows.items():
         cells = ["–"] * 4 if v is None else [f"{v[0]:+.4f}", f"{v[1]:+.4f}", f"{100 * v[2]:+.2f} %", pct(v[3])]
-        print(f"| {n} | {r or '?'} | {LABEL[model]} | " + " | ".join(cells) + " |")
+        print(f"| {grains_label(n)} | {r or '?'} | {LABEL[model]} | " + " | ".join(cells) + " |")
 
 
 def spread(values):
@@ -210,7 +226,7 @@ def reached(s, t):
 
 
 def dependence(found, group, fractions):
-    """Runs grouped by group(n, R, model) -> (key, member): per key with two or more members,
+    """Runs grouped by group(n, R, model) -> (key, member) or None (in no group): per key with two or more members,
     the density change, box strain and interior strain (nan without grains.csv) of every member
     at the given fractions of the latest time any of them reached (None for a member that had
     not reached that time: a run still going or cut short), and their spread (nan unless every
@@ -218,7 +234,10 @@ def dependence(found, group, fractions):
     interior strain) or None}, spread Δρ, spread box strain, spread interior strain)]}."""
     groups = {}
     for (n, r, model), s in found.items():
-        key, member = group(n, r, model)
+        g = group(n, r, model)
+        if g is None:
+            continue
+        key, member = g
         groups.setdefault(key, {})[member] = s
     out = {}
     for key, members in groups.items():
@@ -239,8 +258,10 @@ def dependence(found, group, fractions):
 
 def size_dependence(found, times=5):
     """Per (radius, model) with two or more packing sizes: {(R, model): rows by size n} at
-    `times` times evenly up to the latest end."""
-    return dependence(found, lambda n, r, model: ((r, model), n), np.arange(1, times + 1) / times)
+    `times` times evenly up to the latest end. A shared DEM packing is in none: it is not one
+    more size of the generated bodies (another packing fraction and size distribution)."""
+    return dependence(found, lambda n, r, model: None if shared(n) else ((r, model), n),
+                      np.arange(1, times + 1) / times)
 
 
 def radius_dependence(found, fractions=(0.05, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0)):
@@ -317,7 +338,7 @@ def print_size_dependence(found):
     for (r, model), rows in size_dependence(found).items():
         print_dependence(f"{LABEL[model]}, R = {r or '?'}, by packing size", lambda n: f"{n} grains", rows)
     for (n, model), rows in radius_dependence(found).items():
-        print_dependence(f"{LABEL[model]}, {n} grains, by particle radius", lambda r: f"R = {r}", rows)
+        print_dependence(f"{LABEL[model]}, {grains_label(n)} grains, by particle radius", lambda r: f"R = {r}", rows)
 
 
 def finish(fig, ax, xlabel, ylabel, path):
