@@ -5,9 +5,9 @@ N_c = 2 + 11 f².
 
 usage: /usr/bin/python3 python/plot_size_study.py OUT_DIR [IMG_DIR [PREFIX]]
 OUT_DIR holds runs named <n>_<model> or <n>_r<R>_<model> (n grains, R the radius in voxels;
-model mdi, advmu or do); <n>s_... is a shared DEM packing (polydisperse, denser): its rows are
-in the tables and figures, labelled "(DEM)", but it joins no size comparison with the
-generated monodisperse bodies. Prints one markdown row per run: how far it got (steps, time), its
+model mdi, advmu or do); <n>s_... is a shared DEM packing (polydisperse, denser), labelled
+"(DEM)": the DEM packings are compared by size among themselves, not with the generated
+monodisperse bodies. Prints one markdown row per run: how far it got (steps, time), its
 cells, ranks and wall time (summed over restarts), density at the start and the end, its
 change, the time it had gained 0.10, the linear shrinkage of the density's bounding box (box_strain), the solid volume
 ∫h_S at the end over the start (density ratio times box volume ratio: with c = h_S + χμ conserved
@@ -258,9 +258,10 @@ def dependence(found, group, fractions):
 
 def size_dependence(found, times=5):
     """Per (radius, model) with two or more packing sizes: {(R, model): rows by size n} at
-    `times` times evenly up to the latest end. A shared DEM packing is in none: it is not one
-    more size of the generated bodies (another packing fraction and size distribution)."""
-    return dependence(found, lambda n, r, model: None if shared(n) else ((r, model), n),
+    `times` times evenly up to the latest end. The shared DEM packings are a family of their own,
+    {(R, model, "DEM"): rows by grain count}: not more sizes of the generated bodies (another
+    packing fraction and size distribution)."""
+    return dependence(found, lambda n, r, model: ((r, model, "DEM"), int(n[:-1])) if shared(n) else ((r, model), n),
                       np.arange(1, times + 1) / times)
 
 
@@ -335,8 +336,9 @@ def whole_pct(v):
 
 
 def print_size_dependence(found):
-    for (r, model), rows in size_dependence(found).items():
-        print_dependence(f"{LABEL[model]}, R = {r or '?'}, by packing size", lambda n: f"{n} grains", rows)
+    for (r, model, *dem), rows in size_dependence(found).items():
+        print_dependence(f"{LABEL[model]}, R = {r or '?'}, {'shared DEM packings, ' if dem else ''}by packing size",
+                         lambda n: f"{n} grains", rows)
     for (n, model), rows in radius_dependence(found).items():
         print_dependence(f"{LABEL[model]}, {grains_label(n)} grains, by particle radius", lambda r: f"R = {r}", rows)
 

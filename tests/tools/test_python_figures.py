@@ -438,11 +438,12 @@ sc = plot_size_study.successive([(0.1, {50: (0.1, -0.01, -0.01), 100: None})])
 expect(np.isnan(sc[(50, 100)][3]) and all(np.isnan(v) for v in sc[(50, 100)][:3]),
        f"size study: a pair never both reached has no spreads and no last time {sc}")
 # The script on a study directory: 50 grains at R = 8 and 12, 100 at R = 8 (MDi; box strain
-# −b t) and a shared DEM packing of 60 grains at R = 8: the radius table, the density change at
-# fixed solid volume, the shared packing in the tables as "(DEM)" but in no size comparison,
-# the figures.
+# −b t) and shared DEM packings of 60 and 120 grains at R = 8: the radius table, the density
+# change at fixed solid volume, the DEM packings labelled "(DEM)" and compared by size among
+# themselves only, the figures.
 study = os.path.join(scratch, "size_study")
-for run, b in (("50_r8_mdi", 1.0), ("50_r12_mdi", 0.5), ("100_r8_mdi", 1.0), ("60s_r8_mdi", 2.0)):
+for run, b in (("50_r8_mdi", 1.0), ("50_r12_mdi", 0.5), ("100_r8_mdi", 1.0), ("60s_r8_mdi", 2.0),
+               ("120s_r8_mdi", 3.0)):
     os.makedirs(os.path.join(study, run), exist_ok=True)
     with open(os.path.join(study, run, "timeseries.csv"), "w") as f:
         f.write("step,time,density,box_strain,contacts,coordination,coord_grains,wall_seconds\n")
@@ -455,7 +456,9 @@ expect(p.returncode == 0 and "MDi, 50 grains, by particle radius" in p.stdout
        and f"| 50 | 8 | MDi | +0.1000 | {fixed:+.4f} | -10.00 % | – |" in p.stdout
        and "| 0.1 | +0.1000 / -10.00 % / – | +0.1000 / -5.00 % / – | 0 % | 67 % | – |" in p.stdout
        and "| 60 (DEM) | 8 | MDi | +0.1000 |" in p.stdout and "| -20.00 % | – |" in p.stdout
-       and "| t | 50 grains | 100 grains | spread Δρ |" in p.stdout and "60 grains" not in p.stdout
+       and "MDi, R = 8, by packing size" in p.stdout and "| t | 50 grains | 100 grains | spread Δρ |" in p.stdout
+       and "MDi, R = 8, shared DEM packings, by packing size" in p.stdout
+       and "| 0.1 | +0.1000 / -20.00 % / – | +0.1000 / -30.00 % / – | 0 % | 40 % | – |" in p.stdout
        and "60s" not in p.stdout,
        f"size study script: the radius table, the fixed-solid change, the shared packing apart ({p.stdout[-900:]!r} {p.stderr[-300:]!r})")
 expect(all(png_ok(os.path.join(study, "img", f"st_{k}.png")) for k in
