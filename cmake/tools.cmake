@@ -24,7 +24,7 @@ add_test(NAME options_doc_check
 
 # Python tools against real (small) runs of the program.
 foreach(t IN ITEMS atomic cli_errors sweep compare python_figures necks paraview_render
-                  response_interval_table)
+                  response_interval_table rve_study_tables)
   add_test(NAME ${t}
            COMMAND ${PFS_TOOLS_PY} ${PFS_TOOLS_TEST_DIR}/test_${t}.py
                    $<TARGET_FILE:pfsinter> ${CMAKE_CURRENT_BINARY_DIR}/tools_${t})
