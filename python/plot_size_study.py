@@ -132,6 +132,11 @@ def interior_at(s, t):
     return float(np.interp(t, ts, e))
 
 
+def num2(v):
+    """A value to two decimals, '–' where undefined (no grain inside the coordination margin)."""
+    return "–" if not np.isfinite(v) else f"{v:.2f}"
+
+
 def pct(v):
     return "–" if not np.isfinite(v) else f"{100 * v:+.2f} %"
 
@@ -175,7 +180,7 @@ def table(found):
               f"{s['ranks']} | {wall:.0f} | {d0:.4f} | {d1:.4f} | {d1 - d0:+.4f} | {gain_t} | {100 * s['box_strain'][-1]:+.2f} % | "
               f"{solid:.4f} | {inner} | {idens} | "
               f"{int(s['contacts'][0])} → "
-              f"{int(s['contacts'][-1])} | {s['coordination'][0]:.2f} → {s['coordination'][-1]:.2f} "
+              f"{int(s['contacts'][-1])} | {num2(s['coordination'][0])} → {num2(s['coordination'][-1])} "
               f"({int(s['coord_grains'][-1])}) |")
 
 

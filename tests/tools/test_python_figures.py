@@ -425,6 +425,8 @@ lt = plot_size_study.largest_two(at2_short)
 expect(abs(sc[(100, 250)][1] - 0.4) < 1e-12 and sc[(100, 250)][0] == 0 and sc[(100, 250)][3] == 0.1
        and sc[(50, 100)][3] == 0.2 and all(np.isnan(v) for v in lt),
        f"size study: a size short of a time is left out of its pairs there {sc} {lt}")
+expect(plot_size_study.num2(float("nan")) == "–" and plot_size_study.num2(8.004) == "8.00",
+       "size study: a coordination without inner grains is –, not nan")
 expect(abs(plot_size_study.fixed_solid_change(0.5, -0.1) - 0.5 * (1 / 0.729 - 1)) < 1e-15
        and plot_size_study.fixed_solid_change(0.5, 0.0) == 0.0,
        "size study: the density change at fixed solid volume of a 10 % linear shrinkage, ρ0 (1/0.9³ − 1)")
