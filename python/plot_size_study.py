@@ -230,10 +230,11 @@ def reached(s, t):
     return s["time"][-1] >= t * (1 - 1e-9)
 
 
-def dependence(found, group, fractions):
+def dependence(found, group, fractions, common=False):
     """Runs grouped by group(n, R, model) -> (key, member) or None (in no group): per key with two or more members,
     the density change, box strain and interior strain (nan without grains.csv) of every member
-    at the given fractions of the latest time any of them reached (None for a member that had
+    at the given fractions of the latest time any of them reached (common: of the earliest, the
+    time every member reached, or the last as many times of that run's grain table; None for a member that had
     not reached that time: a run still going or cut short), and their spread (nan unless every
     member reached the time). Returns {key: [(t, {member: (density change, box strain,
     interior strain) or None}, spread Δρ, spread box strain, spread interior strain)]}."""
@@ -248,9 +249,15 @@ def dependence(found, group, fractions):
     for key, members in groups.items():
         if len(members) < 2:
             continue
-        t_end = max(s["time"][-1] for s in members.values())
+        t_end = (min if common else max)(s["time"][-1] for s in members.values())
+        times = t_end * np.asarray(fractions, dtype=float)
+        if common:  # the shortest run's grain-table times: the interior strains there are not interpolated
+            short = min(members.values(), key=lambda s: s["time"][-1])
+            if "interior" in short:
+                ti = np.asarray(short["interior"][0], dtype=float)
+                times = ti[ti > 0][-len(fractions):] if (ti > 0).any() else times
         rows = []
-        for t in t_end * np.asarray(fractions, dtype=float):
+        for t in times:
             at = {m: (float(np.interp(t, s["time"], s["density"]) - s["density"][0]),
                       float(np.interp(t, s["time"], s["box_strain"])), interior_at(s, t)) if reached(s, t) else None
                   for m, s in sorted(members.items())}
@@ -261,13 +268,13 @@ def dependence(found, group, fractions):
     return out
 
 
-def size_dependence(found, times=5):
+def size_dependence(found, times=5, common=False):
     """Per (radius, model) with two or more packing sizes: {(R, model): rows by size n} at
-    `times` times evenly up to the latest end. The shared DEM packings are a family of their own,
+    `times` times evenly up to the latest end (common: up to the time every size reached). The shared DEM packings are a family of their own,
     {(R, model, "DEM"): rows by grain count}: not more sizes of the generated bodies (another
     packing fraction and size distribution)."""
     return dependence(found, lambda n, r, model: ((r, model, "DEM"), int(n[:-1])) if shared(n) else ((r, model), n),
-                      np.arange(1, times + 1) / times)
+                      np.arange(1, times + 1) / times, common)
 
 
 def radius_dependence(found, fractions=(0.05, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0)):
@@ -341,9 +348,14 @@ def whole_pct(v):
 
 
 def print_size_dependence(found):
-    for (r, model, *dem), rows in size_dependence(found).items():
-        print_dependence(f"{LABEL[model]}, R = {r or '?'}, {'shared DEM packings, ' if dem else ''}by packing size",
-                         lambda n: f"{n} grains", rows)
+    early = size_dependence(found, common=True)
+    for key, rows in size_dependence(found).items():
+        r, model, *dem = key
+        title = f"{LABEL[model]}, R = {r or '?'}, {'shared DEM packings, ' if dem else ''}by packing size"
+        print_dependence(title, lambda n: f"{n} grains", rows)
+        if any(v is None for v in rows[-1][1].values()):  # a size short of the end: compare where all got
+            print_dependence(f"{title}, up to t = {early[key][-1][0]:.4g} (the time every size reached)",
+                             lambda n: f"{n} grains", early[key])
     for (n, model), rows in radius_dependence(found).items():
         print_dependence(f"{LABEL[model]}, {grains_label(n)} grains, by particle radius", lambda r: f"R = {r}", rows)
 

@@ -5,7 +5,9 @@ of pfsinter.runinfo, and python/plot_run.py's summary per scene: two particles (
 strain), a chain (strain, velocity profile over X_r) and a packing (density, coordination
 over density beside German's relation, the mid-plane label field); plot_size_study.py's wall
 and ranks of restarted runs; plot_resolution_study.py's table and differences."""
+import contextlib
 import glob
+import io
 import itertools
 import os
 import shutil
@@ -390,6 +392,27 @@ sd = plot_size_study.size_dependence({(50, 8, "mdi"): fake(2.0, 1.0, 0.04, c=1.0
                                       (100, 8, "mdi"): fake(3.0, 1.0, 0.02, 0.45)}, times=2)
 expect(np.isnan(sd[(8, "mdi")][0][4]) and np.isnan(sd[(8, "mdi")][0][1][100][2]),
        "size study: a size without grains.csv has no interior strain, and no spread of it")
+# A size short of the end (the 10 245 cut by a session's end): a second table up to the time
+# every size reached, at the short run's grain-table times (not interpolated between them).
+short_pair = {(50, 8, "mdi"): fake(2.0, 1.0, 0.04, c=1.0), (100, 8, "mdi"): fake(3.0, 1.0, 0.02, 0.45, c=3.0)}
+ce = plot_size_study.size_dependence(short_pair, times=3, common=True)[(8, "mdi")]
+expect([round(r[0], 12) for r in ce] == [0.016, 0.018, 0.02] and all(v is not None for r in ce for v in r[1].values())
+       and abs(ce[-1][1][100][2] + 0.06) < 1e-12 and abs(ce[-1][4] - 1.0) < 1e-12,
+       f"size study: up to the common time, at the short run's last grain-table times, every size there ({ce})")
+ce = plot_size_study.size_dependence({k: {kk: vv for kk, vv in v.items() if kk != "interior"}
+                                      for k, v in short_pair.items()}, times=2, common=True)[(8, "mdi")]
+expect([round(r[0], 12) for r in ce] == [0.01, 0.02],
+       f"size study: without grain tables the common table is at fractions of the common time ({ce})")
+buf = io.StringIO()
+with contextlib.redirect_stdout(buf):
+    plot_size_study.print_size_dependence(short_pair)
+expect("by packing size, up to t = 0.02 (the time every size reached)" in buf.getvalue()
+       and "| 0.02 | +0.0400 / -2.00 % / -2.00 % | +0.0600 / -2.00 % / -6.00 % | 40 % | 0 % | 100 % |" in buf.getvalue(),
+       f"size study: the common-time table printed when a size is short of the end ({buf.getvalue()[-600:]!r})")
+buf = io.StringIO()
+with contextlib.redirect_stdout(buf):
+    plot_size_study.print_size_dependence({k: fake(2.0, 1.0, 0.04, c=1.0) for k in short_pair})
+expect("every size reached" not in buf.getvalue(), "size study: no common-time table when every size got to the end")
 # Particle size: one packing size at two radii, the larger radius shrinking half as fast; the
 # other model, at one radius only, is no comparison.
 rd = plot_size_study.radius_dependence({(50, 8, "mdi"): fake(2.0, 2.0, 0.04), (50, 12, "mdi"): fake(1.0, 1.0, 0.03),
