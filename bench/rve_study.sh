@@ -6,7 +6,7 @@
 # quick: 30, 60 and 120 grains at R = 6 voxels to t = 0.003 (T_END), about 15 min on 2 cores.
 # full:  50, 100, 250, 500 and 1 000 grains and data/packings/1037particles.cloud at R = 8, and
 #        50 and 100 grains at R = 12, then data/packings/10245particles.cloud at R = 8 (about
-#        21 s per step on 2 ranks, 14 h to t = 0.08), to t = 0.08 (T_END). With SUBSTEPS=4 (2 400 steps) one
+#        26 s per step on 2 ranks early on, 16 h to t = 0.08), to t = 0.08 (T_END). With SUBSTEPS=4 (2 400 steps) one
 #        MDi run on 1 core took 0.3 / 0.6 / 1.2 h for 50 / 100 / 250 grains (2026-12-17, 280-500
 #        ns per cell and step); 500 and 1 000 grains are about 2.3 and 4.7 h each
 #        (docs/validation.md says how far the study got). 0.08, not 0.05: the 50-grain MDi runs

@@ -331,7 +331,8 @@ def print_dependence(title, column, rows):
     if short:
         last = {m: max((t for t, at, *_ in rows if at[m] is not None), default=0.0) for m in short}
         print("\n– in a column: that run had not reached the time (" +
-              "; ".join(f"{column(m)}: compared to t = {last[m]:.4g}" for m in short) +
+              "; ".join(f"{column(m)}: compared to t = {last[m]:.4g}" if last[m] > 0 else
+                        f"{column(m)}: at none of these times" for m in short) +
               "); the spreads that need it are – from there.")
     if three:
         print(f"\n{title}, successive sizes: the largest spread of the two over the times both reached\n")

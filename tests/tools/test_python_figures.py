@@ -413,6 +413,12 @@ buf = io.StringIO()
 with contextlib.redirect_stdout(buf):
     plot_size_study.print_size_dependence({k: fake(2.0, 1.0, 0.04, c=1.0) for k in short_pair})
 expect("every size reached" not in buf.getvalue(), "size study: no common-time table when every size got to the end")
+buf = io.StringIO()
+with contextlib.redirect_stdout(buf):
+    plot_size_study.print_size_dependence({(50, 8, "mdi"): fake(2.0, 1.0, 0.04, c=1.0),
+                                           (100, 8, "mdi"): fake(3.0, 1.0, 0.005, 0.45, c=3.0)})
+expect("(100 grains: at none of these times)" in buf.getvalue() and "up to t = 0.005 (the time every size reached)" in buf.getvalue(),
+       f"size study: a size short of the first time is said to be at none of them, not 'compared to t = 0' ({buf.getvalue()[-400:]!r})")
 # Particle size: one packing size at two radii, the larger radius shrinking half as fast; the
 # other model, at one radius only, is no comparison.
 rd = plot_size_study.radius_dependence({(50, 8, "mdi"): fake(2.0, 2.0, 0.04), (50, 12, "mdi"): fake(1.0, 1.0, 0.03),
