@@ -144,7 +144,8 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
   std::vector<double> adv_sv(n), adv_sh(n);
   std::vector<int> pos_of(static_cast<size_t>(g.n_grains), -1), grains_of(7 * static_cast<size_t>(g.nmax));
   double flops = 0;
-  PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
+  // The cell's work as a named lambda outside PetscCall: profiles then resolve its lines.
+  auto visit = [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
         const PetscInt r0 = w->ring_index(c);
         const FaceNeighbours f = st.faces(i, j, k);
         // Face neighbours' ring slots: the same plane's ±stride, or the next plane's same spot.
@@ -331,7 +332,8 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
           cr.dc = dc;
         }
         hand_over(cr);
-  }));
+  };
+  PetscCall(for_each_owned_cell(g, m, u, b, w, visit));
   PetscCall(PetscLogFlops(flops));
   PetscFunctionReturn(0);
 }
