@@ -36,6 +36,7 @@ add_library(pfsinter_lib
   src/scene_packing.cpp
   src/stencil.cpp
   src/sweep.cpp
+  src/interface_lanes.cpp
   src/third_phase.cpp
   src/grain_sweep.cpp
   src/ts_fused.cpp

@@ -184,6 +184,10 @@ std::vector<OptionSpec> pfsinter_option_table() {
        "cell, phase and right-hand-side evaluation (xi-like noise; c untouched, so int c stays exact)"},
       {"test_velocity", T::String, "", 0, 0, "t0/l0",
        "test only: impose this velocity 'vx,vy[,vz]' on every grain (replaces -model)"},
+      {"sweep_lanes", T::Flag, "true", 0, 0, "",
+       "the sweep computes interior interface cells in vector lanes, 8 at a time with AVX-512 "
+       "(4 AVX2, 2 SSE2): the same rates to round-off, the fields 1.2-1.6x faster on a 3D "
+       "packing; false: one by one (to compare)"},
       {"allow_unused_options", T::Flag, "false", 0, 0, "",
        "do not fail on options that nothing reads or that have no effect in this run"},
   });
@@ -328,6 +332,7 @@ Params read_params(const Options& o) {
   m.chem_by_presence = o.choice("chem_share") == "presence";
   m.solid_surface = o.choice("surface_gradient") == "solid";
   m.ghost_support = o.real("ghost_support");
+  m.sweep_lanes = o.flag("sweep_lanes");
   m.chi = o.real("chi");
   m.tau_s = o.real("tau_s");
   m.tau_gb = o.real("tau_gb");

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "pfsinter/diffusion_substeps.hpp"
+#include "pfsinter/interface_lanes.hpp"
 #include "pfsinter/model.hpp"
 #include "pfsinter/phases.hpp"
 #include "pfsinter/projection.hpp"
@@ -144,6 +145,52 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
   std::vector<double> adv_sv(n), adv_sh(n);
   std::vector<int> pos_of(static_cast<size_t>(g.n_grains), -1), grains_of(7 * static_cast<size_t>(g.nmax));
   double flops = 0;
+  // Interface cells in batches of kLanes (interface_lanes.hpp): each cell's rows are gathered
+  // into its lane at its visit, the batch's rates computed and handed over when it is full.
+  const bool lanes_on = m.sweep_lanes && !m.solid_surface && !m.chem_by_presence;
+  struct LaneCell {
+    PetscInt o, c;
+  };
+  LaneBatch lb;
+  lb.dim = g.dim;
+  LaneCell lc[kLanes];
+  // phase → batch slot; kLaneSlots (the discard slot) for the phases not in the batch
+  std::vector<int> slot_of(static_cast<size_t>(g.n_grains) + 1, kLaneSlots);
+  int lane_list[kLaneSlots];
+  double lane_vals[kLaneSlots], lane_rate[kLaneSlots];
+  auto flush = [&]() {
+    if (lb.lanes == 0) return;
+    lane_sort_slots(&lb);
+    for (int s = 0; s < lb.ns; ++s)
+      lb.vel[s] = advect && lb.phase[s] != model::kVapour ? adv->v(lb.phase[s] - 1) : nullptr;
+    lane_interface_rates(&lb, m, g.dx, advect, advect ? adv->limiter : Limiter::Upwind);
+    for (int l = 0; l < lb.lanes; ++l) {
+      CellRates cr;
+      cr.kind = CellKind::Interface;
+      int na = 0;
+      for (int si = 0; si < lb.ns; ++si) {
+        const int s = lb.order[si];
+        if (!(lb.listed[s][l] > 0)) continue;
+        lane_list[na] = lb.phase[s], lane_vals[na] = lb.v[0][s][l], lane_rate[na++] = lb.rate[s][l];
+      }
+      cr.na = na;
+      cr.list = lane_list;
+      cr.vals = lane_vals;
+      cr.rate = lane_rate;
+      cr.dc = lb.dc[l];
+      emit(lc[l].o, lc[l].c, cr);
+    }
+    for (int s = 0; s < lb.ns; ++s) slot_of[lb.phase[s]] = kLaneSlots;
+    lb.ns = 0;
+    lb.lanes = 0;
+  };
+  // A cell whose 13 rows all lie in the domain, not the one -test_nan_step poisons.
+  auto batchable = [&](PetscInt i, PetscInt j, PetscInt k) {
+    const PetscInt ijk[3] = {i, j, k};
+    for (int d = 0; d < g.dim; ++d)
+      if (ijk[d] < 2 || ijk[d] > g.N[d] - 3) return false;
+    return !(x.nan_cell && i == x.nan_ijk[0] && j == x.nan_ijk[1] && k == x.nan_ijk[2]);
+  };
   // The cell's work as a named lambda outside PetscCall: profiles then resolve its lines.
   auto visit = [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
         const PetscInt r0 = w->ring_index(c);
@@ -241,6 +288,60 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
             cr.kind = CellKind::Bulk;
           } else {
             cr.kind = CellKind::Interface;
+            ++w->interface_cells;
+            if (lanes_on && na <= kLaneSlots && batchable(i, j, k)) {
+              ++w->lane_cells;
+              // Room for the cell's new phases in the batch, else the batch goes first.
+              int fresh = 0;
+              for (int a = 0; a < na; ++a) fresh += slot_of[list[a]] == kLaneSlots;
+              if (lb.ns + fresh > kLaneSlots) flush();
+              const int l = lb.lanes++;
+              lc[l].o = b.oindex(i, j, k), lc[l].c = c;
+              for (int a = 0; a < na; ++a) {
+                int s = slot_of[list[a]];
+                if (s == kLaneSlots) {
+                  s = slot_of[list[a]] = lb.ns++;
+                  lb.phase[s] = list[a];
+                  lb.listed[s] = LaneV{};
+                  for (int t = 0; t < 13; ++t) lb.v[t][s] = LaneV{}, lb.h[t][s] = LaneV{};
+                }
+                lb.listed[s][l] = 1.0;
+              }
+              lb.mu[l] = d0.mu;
+              lb.dc[l] = dc;
+              // Rows 0, ±1 along each axis (and ±2 advecting): t = 1 + 4d + {0, 1, 2, 3}. Every
+              // stored grain of the batch goes to its slot (the others to the discard slot);
+              // lane_interface_rates zeroes the slots this cell does not list.
+              const int sv = vapour ? slot_of[model::kVapour] : kLaneSlots;
+              auto gather = [&](int t, PetscInt r, PetscInt cc) {
+                const SweepWork::Derived& dd = w->ring[r];
+                lb.v[t][sv][l] = dd.phi_v;
+                const int* id = w->ids_at(r);
+                const PetscScalar* uq = u + cc * dof;
+                const double* hv = w->h_at(r);
+                for (int e = 0; e < dd.n; ++e) {
+                  const int s = slot_of[1 + id[e]];
+                  lb.v[t][s][l] = uq[e];
+                  lb.h[t][s][l] = hv[e];
+                }
+              };
+              gather(0, r0, c);
+              for (int d = 0; d < g.dim; ++d) {
+                const PetscInt e = st.stride(d);
+                const bool plane = d == od;
+                auto ring = [&](int off) {
+                  return plane ? w->plane_base[w->cur_plane + off] + in_plane : r0 + off * e;
+                };
+                gather(1 + 4 * d, ring(-1), c - e);
+                gather(3 + 4 * d, ring(1), c + e);
+                if (advect) gather(2 + 4 * d, ring(-2), c - 2 * e), gather(4 + 4 * d, ring(2), c + 2 * e);
+              }
+              int grains = 0;
+              for (int a = 0; a < na; ++a) grains += !model::is_vapour(list[a]);
+              flops += na * (18.0 * f.count + 45.0) + 10.0 + (advect ? 60.0 * grains : 0.0);
+              if (lb.lanes == kLanes) flush();
+              return;
+            }
             // Row t of the table: the listed phases at the cell (t = 0) and at the cells ±1, ±2
             // along each axis (t = 1 + 4d + {0, 1, 2, 3} for −1, −2, +1, +2), each gathered
             // once: φ in tab_v (the vapour's too), h in tab_h for the advection. The cell and
@@ -334,6 +435,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
         hand_over(cr);
   };
   PetscCall(for_each_owned_cell(g, m, u, b, w, visit));
+  flush();
   PetscCall(PetscLogFlops(flops));
   PetscFunctionReturn(0);
 }

@@ -19,6 +19,7 @@ struct ModelParams {
   bool solid_surface = false;     // one gradient term γ_s|q_SV|² for the solid's surface (§2.1)
   bool chem_by_presence = false;  // the solid's chemical rate goes to the grains by φ (§3.2)
   double ghost_support = 1e-3;    // a grain below this in a cell's stencil may not grow (§3.2)
+  bool sweep_lanes = true;        // numerics: the sweep's interface cells 8 at a time (interface_lanes.hpp)
   double chi = 0.126;         // ∂c/∂μ of the parabolic grand potentials
   double tau_s = 0.08;        // surface kinetic coefficient τ_αV
   double tau_gb = 8.0;        // grain-boundary kinetic coefficient τ_αβ

@@ -3,7 +3,8 @@
 //
 // Per cell the work follows the phases present: the active list (the grains with a positive
 // value at the cell or a face neighbour, phases.hpp, and the vapour where any holds it), the forces in O(na) per face (model.hpp, listed_forces), λ, τ, the
-// solid flux and the advection. A cell whose stencil holds the vapour only does nothing (all
+// solid flux and the advection; interior interface cells go 8 at a time through the vector lanes
+// of interface_lanes.hpp (-sweep_lanes). A cell whose stencil holds the vapour only does nothing (all
 // its rates are exactly zero); one grain without vapour only diffuses μ. What neighbours need
 // of each other (φ_V, μ, M, the sums of h) lives in a ring of
 // 2w + 1 planes of derived values (w = the stencil width), filled once per plane, instead of a
@@ -86,6 +87,8 @@ class SweepWork {
   PetscInt cur_first = 0;             // ghosted index of its first cell in the tile
   PetscInt tile_first = 0;            // offset in a plane of the tile's first ghosted row
   const Derived& at(PetscInt c) const { return ring[ring_index(c)]; }
+  // Interface cells the sweeps visited on this rank, and those of them computed in vector lanes.
+  double interface_cells = 0, lane_cells = 0;
 };
 
 // A cell's stored phases (phases.hpp), φ_V and μ from the ring and the ghosted state (what the

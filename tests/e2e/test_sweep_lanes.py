@@ -1,0 +1,44 @@
+"""The sweep's interface cells in vector lanes (-sweep_lanes, the default) give the run of the
+cell-by-cell path to round-off: the 51-grain packing under MDi (3D, advected, on 1 and 2 ranks)
+and two particles under MDi (2D). The run's closing lines say how many interface cells went
+through the lanes (with FMA the two paths differ by round-off; without, they agree to the bit)."""
+
+import os
+import re
+
+import numpy as np
+
+import common
+from common import Run, expect
+
+exe, scratch = common.args()
+packing = os.path.join(os.path.dirname(__file__), "..", "..", "data", "packings", "51particles.cloud")
+cases = {
+    "51 grains 3D": (["-scene", "packing", "-packing", packing, "-radius", 6, "-model", "mdi",
+                      "-ts_max_steps", 30, "-series_interval", 10, "-output_interval", 30,
+                      "-monitor_interval", 100000], ("density", "box_strain", "free_energy", "solid_amount")),
+    "two particles 2D": (["-model", "mdi", "-radius", 12, "-ts_max_steps", 300, "-series_interval", 100,
+                          "-output_interval", 300, "-monitor_interval", 100000],
+                         ("strain", "neck", "free_energy", "solid_amount")),
+}
+for name, (opts, keys) in cases.items():
+    runs = {}
+    for lanes, n in (("false", 1), ("true", 1), ("true", 2)):
+        out = f"{scratch}/{name.replace(' ', '_')}_{lanes}_{n}"
+        p = common.run(exe, opts + ["-sweep_lanes", lanes], out, nprocs=n)
+        runs[(lanes, n)] = Run(out)
+        share = re.search(r"interface cells, ([0-9.]+) % of them in vector lanes", p.stdout)
+        expect(share is not None and (float(share.group(1)) > 50 if lanes == "true" else float(share.group(1)) == 0),
+               f"{name}: -sweep_lanes {lanes} ({n} rank): {share.group(1) if share else '?'} % of the interface cells in lanes")
+    ref = runs[("false", 1)]
+    for lanes, n in (("true", 1), ("true", 2)):
+        r = runs[(lanes, n)]
+        for key in keys:
+            a, b = ref.series[key], r.series[key]
+            rel = np.max(np.abs(a - b) / np.maximum(np.abs(a), 1e-300))
+            expect(len(a) == len(b) == 4 and rel <= 1e-10,
+                   f"{name}: {key} with lanes ({n} rank) and one by one, max rel diff {rel:.1e}")
+        fa, fb = ref.fields()[0], r.fields()[0]
+        diff = max(float(np.max(np.abs(fa[k] - fb[k]))) for k in fa)
+        expect(diff <= 1e-10, f"{name}: final fields with lanes ({n} rank) and one by one, max abs diff {diff:.1e}")
+common.finish()
