@@ -97,8 +97,11 @@ void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const P
   for (PetscInt off = 0; off < ps; ++off) {
     const PetscScalar* uc = u + (first + off) * dof;
     SweepWork::Derived& d = w->ring[base + off];
-    d.n = read_ids(g, uc, &w->ids[static_cast<size_t>(base + off) * w->nmax]);
+    int* id = &w->ids[static_cast<size_t>(base + off) * w->nmax];
+    d.n = read_ids(g, uc, id);
     derive_entries(g, m, uc, d.n, &d, &w->hv[static_cast<size_t>(base + off) * w->nmax]);
+    d.cls = d.n == 0 ? SweepWork::Derived::kVapourOnly
+                     : (d.n == 1 && d.phi_v == 0 ? id[0] : SweepWork::Derived::kMixed);
   }
 }
 
@@ -191,19 +194,136 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
       if (ijk[d] < 2 || ijk[d] > g.N[d] - 3) return false;
     return !(x.nan_cell && i == x.nan_ijk[0] && j == x.nan_ijk[1] && k == x.nan_ijk[2]);
   };
+  // Marks cell c's phases in lane l (creating the slots the batch lacks); false where the
+  // slots overflow (the lane's marks and the new slots are then undone). *na: phases marked.
+  auto mark_phases = [&](int l, const PetscInt* ring_of, const PetscInt* cell_of, int ncells, int* na) {
+    const int ns0 = lb.ns;
+    auto slot = [&](int phase) {
+      int s = slot_of[phase];
+      if (s == kLaneSlots && lb.ns < kLaneSlots) {
+        s = slot_of[phase] = lb.ns++;
+        lb.phase[s] = phase;
+        lb.listed[s] = LaneV{};
+        for (int t = 0; t < 13; ++t) lb.v[t][s] = LaneV{}, lb.h[t][s] = LaneV{};
+      }
+      return s;
+    };
+    int n = 0;
+    bool ok = true;
+    for (int q = 0; q < ncells && ok; ++q) {
+      const SweepWork::Derived& d = w->ring[ring_of[q]];
+      const int* id = w->ids_at(ring_of[q]);
+      const PetscScalar* uq = u + cell_of[q] * dof;
+      if (d.phi_v > 0) {
+        const int s = slot(model::kVapour);
+        ok = s < kLaneSlots;
+        if (ok) n += lb.listed[s][l] == 0.0, lb.listed[s][l] = 1.0;
+      }
+      for (int e = 0; e < d.n && ok; ++e) {
+        if (!(uq[e] > 0)) continue;
+        const int s = slot(1 + id[e]);
+        ok = s < kLaneSlots;
+        if (ok) n += lb.listed[s][l] == 0.0, lb.listed[s][l] = 1.0;
+      }
+    }
+    if (!ok) {
+      for (int s = 0; s < ns0; ++s) lb.listed[s][l] = 0.0;
+      for (int s = ns0; s < lb.ns; ++s) slot_of[lb.phase[s]] = kLaneSlots;
+      lb.ns = ns0;
+    }
+    *na = n;
+    return ok;
+  };
+  // Cell c into the batch: its phases marked, its rows gathered; false (nothing changed) where
+  // it lists fewer than 2 phases or the slots overflow an empty batch.
+  auto batch_cell = [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c, PetscInt r0, const PetscInt* rn,
+                        const FaceNeighbours& f, PetscInt in_plane) {
+    const PetscInt cell_of[7] = {c, f.idx[0], f.idx[1], f.idx[2], f.idx[3], f.idx[4], f.idx[5]};
+    const PetscInt ring_of[7] = {r0, rn[0], rn[1], rn[2], rn[3], rn[4], rn[5]};
+    int l = lb.lanes, na = 0;
+    if (!mark_phases(l, ring_of, cell_of, f.count + 1, &na)) {
+      if (lb.lanes == 0) return false;
+      flush();
+      l = 0;
+      if (!mark_phases(l, ring_of, cell_of, f.count + 1, &na)) return false;
+    }
+    if (na < 2) {  // not an interface cell: unmark (its new slots stay, empty)
+      for (int s = 0; s < lb.ns; ++s) lb.listed[s][l] = 0.0;
+      return false;
+    }
+    ++w->interface_cells, ++w->lane_cells;
+    lb.lanes = l + 1;
+    lc[l].o = b.oindex(i, j, k), lc[l].c = c;
+    const SweepWork::Derived& d0 = w->ring[r0];
+    lb.mu[l] = d0.mu;
+    double dc = 0;
+    if (diffusion) {
+      for (int q = 0; q < f.count; ++q) {
+        const SweepWork::Derived& dn = w->ring[rn[q]];
+        dc += diffusion_face_flux(d0.mob, d0.mu, dn.mob, dn.mu);
+      }
+      dc *= inv_dx2;
+      flops += 4.0 * f.count + 1;
+    }
+    lb.dc[l] = dc;
+    // Rows 0, ±1 along each axis (and ±2 advecting): t = 1 + 4d + {0, 1, 2, 3}. Every stored
+    // grain of the batch goes to its slot (the others to the discard slot); lane_interface_rates
+    // zeroes the slots this cell does not list.
+    const int svs = slot_of[model::kVapour];
+    const int sv = svs < kLaneSlots && lb.listed[svs][l] > 0 ? svs : kLaneSlots;
+    auto gather = [&](int t, PetscInt r, PetscInt cc) {
+      const SweepWork::Derived& dd = w->ring[r];
+      lb.v[t][sv][l] = dd.phi_v;
+      const int* id = w->ids_at(r);
+      const PetscScalar* uq = u + cc * dof;
+      const double* hv = w->h_at(r);
+      for (int e = 0; e < dd.n; ++e) {
+        const int s = slot_of[1 + id[e]];
+        lb.v[t][s][l] = uq[e];
+        lb.h[t][s][l] = hv[e];
+      }
+    };
+    gather(0, r0, c);
+    for (int d = 0; d < g.dim; ++d) {
+      const PetscInt e = st.stride(d);
+      const bool plane = d == od;
+      auto ring = [&](int off) { return plane ? w->plane_base[w->cur_plane + off] + in_plane : r0 + off * e; };
+      gather(1 + 4 * d, ring(-1), c - e);
+      gather(3 + 4 * d, ring(1), c + e);
+      if (advect) gather(2 + 4 * d, ring(-2), c - 2 * e), gather(4 + 4 * d, ring(2), c + 2 * e);
+    }
+    const int grains = na - (sv < kLaneSlots ? 1 : 0);
+    flops += na * (18.0 * f.count + 45.0) + 10.0 + (advect ? 60.0 * grains : 0.0);
+    if (lb.lanes == kLanes) flush();
+    return true;
+  };
   // The cell's work as a named lambda outside PetscCall: profiles then resolve its lines.
   auto visit = [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
         const PetscInt r0 = w->ring_index(c);
-        const FaceNeighbours f = st.faces(i, j, k);
         // Face neighbours' ring slots: the same plane's ±stride, or the next plane's same spot.
-        PetscInt rn[6];
+        // A cell off the domain's faces has all 2·dim at fixed offsets, in faces()' order.
+        FaceNeighbours f;
+        PetscInt rn[6] = {0, 0, 0, 0, 0, 0};
         const PetscInt in_plane = r0 - w->plane_base[w->cur_plane];
-        for (int q = 0; q < f.count; ++q) {
-          const PetscInt delta = f.idx[q] - c;
-          if (f.dir[q] == od)
-            rn[q] = w->plane_base[w->cur_plane + (delta > 0 ? 1 : -1)] + in_plane;
-          else
-            rn[q] = r0 + delta;
+        const bool inner = i > 0 && i < g.N[0] - 1 && j > 0 && j < g.N[1] - 1 &&
+                           (g.dim == 2 || (k > 0 && k < g.N[2] - 1));
+        if (inner) {
+          f.count = 2 * g.dim;
+          for (int d = 0; d < g.dim; ++d) {
+            const PetscInt e = st.stride(d);
+            f.idx[2 * d] = c - e, f.idx[2 * d + 1] = c + e, f.dir[2 * d] = f.dir[2 * d + 1] = d;
+            rn[2 * d] = d == od ? w->plane_base[w->cur_plane - 1] + in_plane : r0 - e;
+            rn[2 * d + 1] = d == od ? w->plane_base[w->cur_plane + 1] + in_plane : r0 + e;
+          }
+        } else {
+          f = st.faces(i, j, k);
+          for (int q = 0; q < f.count; ++q) {
+            const PetscInt delta = f.idx[q] - c;
+            if (f.dir[q] == od)
+              rn[q] = w->plane_base[w->cur_plane + (delta > 0 ? 1 : -1)] + in_plane;
+            else
+              rn[q] = r0 + delta;
+          }
         }
         // The solid's μ diffusion Σ_faces M_f (μ_n − μ_c)/Δx² (from the ring), and the hand-over
         // of a cell's rates (with -test_nan_step's NaN): shared by the shortcuts and the rest.
@@ -227,13 +347,10 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
         // all store the same one grain alone (bulk: φ = 1 throughout, only μ diffuses).
         {
           const SweepWork::Derived& d0 = w->ring[r0];
-          bool empty = d0.n == 0, bulk = d0.n == 1 && d0.phi_v == 0;
-          const int id0 = w->ids_at(r0)[0];
-          for (int q = 0; q < f.count && (empty || bulk); ++q) {
-            const SweepWork::Derived& dq = w->ring[rn[q]];
-            empty = empty && dq.n == 0;
-            bulk = bulk && dq.n == 1 && dq.phi_v == 0 && w->ids_at(rn[q])[0] == id0;
-          }
+          const int c0 = d0.cls;
+          bool same = c0 != SweepWork::Derived::kMixed;
+          for (int q = 0; q < f.count && same; ++q) same = w->ring[rn[q]].cls == c0;
+          const bool empty = same && c0 == SweepWork::Derived::kVapourOnly, bulk = same && c0 >= 0;
           if (empty || bulk) {
             CellRates cr;
             cr.kind = empty ? CellKind::Vapour : CellKind::Bulk;
@@ -242,6 +359,12 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
             return;
           }
         }
+        // An interior cell goes to the batch (interface_lanes.hpp) with no list of its own: its
+        // phases (the vapour where any of the 7 cells holds it, the grains with a positive value
+        // there) are marked in its lane of the batch's slots. Back to the list below where it
+        // lists fewer than 2 (the scalar path's vapour and bulk kinds), or where the batch's
+        // slots overflow even when empty.
+        if (lanes_on && batchable(i, j, k) && batch_cell(i, j, k, c, r0, rn, f, in_plane)) return;
         // The active list: the vapour where any of the 7 cells holds it, then the union of the
         // grains with a positive value there (ascending phase index 1 + id); pos_of[id] is a
         // listed grain's place in the list until the cell is done.
@@ -289,59 +412,6 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
           } else {
             cr.kind = CellKind::Interface;
             ++w->interface_cells;
-            if (lanes_on && na <= kLaneSlots && batchable(i, j, k)) {
-              ++w->lane_cells;
-              // Room for the cell's new phases in the batch, else the batch goes first.
-              int fresh = 0;
-              for (int a = 0; a < na; ++a) fresh += slot_of[list[a]] == kLaneSlots;
-              if (lb.ns + fresh > kLaneSlots) flush();
-              const int l = lb.lanes++;
-              lc[l].o = b.oindex(i, j, k), lc[l].c = c;
-              for (int a = 0; a < na; ++a) {
-                int s = slot_of[list[a]];
-                if (s == kLaneSlots) {
-                  s = slot_of[list[a]] = lb.ns++;
-                  lb.phase[s] = list[a];
-                  lb.listed[s] = LaneV{};
-                  for (int t = 0; t < 13; ++t) lb.v[t][s] = LaneV{}, lb.h[t][s] = LaneV{};
-                }
-                lb.listed[s][l] = 1.0;
-              }
-              lb.mu[l] = d0.mu;
-              lb.dc[l] = dc;
-              // Rows 0, ±1 along each axis (and ±2 advecting): t = 1 + 4d + {0, 1, 2, 3}. Every
-              // stored grain of the batch goes to its slot (the others to the discard slot);
-              // lane_interface_rates zeroes the slots this cell does not list.
-              const int sv = vapour ? slot_of[model::kVapour] : kLaneSlots;
-              auto gather = [&](int t, PetscInt r, PetscInt cc) {
-                const SweepWork::Derived& dd = w->ring[r];
-                lb.v[t][sv][l] = dd.phi_v;
-                const int* id = w->ids_at(r);
-                const PetscScalar* uq = u + cc * dof;
-                const double* hv = w->h_at(r);
-                for (int e = 0; e < dd.n; ++e) {
-                  const int s = slot_of[1 + id[e]];
-                  lb.v[t][s][l] = uq[e];
-                  lb.h[t][s][l] = hv[e];
-                }
-              };
-              gather(0, r0, c);
-              for (int d = 0; d < g.dim; ++d) {
-                const PetscInt e = st.stride(d);
-                const bool plane = d == od;
-                auto ring = [&](int off) {
-                  return plane ? w->plane_base[w->cur_plane + off] + in_plane : r0 + off * e;
-                };
-                gather(1 + 4 * d, ring(-1), c - e);
-                gather(3 + 4 * d, ring(1), c + e);
-                if (advect) gather(2 + 4 * d, ring(-2), c - 2 * e), gather(4 + 4 * d, ring(2), c + 2 * e);
-              }
-              int grains = 0;
-              for (int a = 0; a < na; ++a) grains += !model::is_vapour(list[a]);
-              flops += na * (18.0 * f.count + 45.0) + 10.0 + (advect ? 60.0 * grains : 0.0);
-              if (lb.lanes == kLanes) flush();
-              return;
-            }
             // Row t of the table: the listed phases at the cell (t = 0) and at the cells ±1, ±2
             // along each axis (t = 1 + 4d + {0, 1, 2, 3} for −1, −2, +1, +2), each gathered
             // once: φ in tab_v (the vapour's too), h in tab_h for the advection. The cell and

@@ -42,6 +42,10 @@ class SweepWork {
   struct Derived {
     double phi_v = 0, mu = 0, mob = 0, hs = 0;
     int n = 0;              // entries in use (their ids: ids[ring slot * nmax + k])
+    // What the sweep's shortcuts compare (sweep_fill_plane sets it): kVapourOnly (no entry),
+    // the id of the one grain a cell stores alone without vapour, or kMixed.
+    static constexpr int kVapourOnly = -1, kMixed = -2;
+    int cls = kMixed;
   };
   // Sizes the ring for tiles of `rows` ghosted rows (3D: rows of y; 2D: the whole plane).
   void resize(const Grid& g, const Box& b, PetscInt rows);
