@@ -17,6 +17,11 @@ inline bool any(M c) {
   for (int x = 0; x < kLanes; ++x) r |= c[x];
   return r != 0;
 }
+inline bool all_true(M c) {
+  long long r = -1;
+  for (int x = 0; x < kLanes; ++x) r &= c[x];
+  return r != 0;
+}
 
 // The limited face value of advection.cpp's face_values, lane by lane.
 inline V lane_face(V uu, V u, V d, Limiter l) {
@@ -241,6 +246,97 @@ void lane_interface_rates(LaneBatch* b, const ModelParams& m, double dx, bool ad
     if (!any(changed)) break;
   }
   for (int si = g0; si < ns; ++si) b->rate[ord[si]] += out[ord[si]];
+}
+
+void lane_euler_update(const LaneBatch& b, const ModelParams& m, double dt, int nmax, LaneUpdate* out) {
+  const int ns = b.ns;
+  const int* ord = b.order;
+  const bool vs = ns > 0 && b.phase[ord[0]] == 0;
+  const int g0 = vs ? 1 : 0;
+  const V zero = V{}, one = zero + 1.0;
+  const M none = zero > 0;
+  // φ + Δt rate of the listed grains in list order, their sum and the departure from the simplex.
+  V sum = zero, viol = zero;
+  M bad = none;
+  for (int si = g0; si < ns; ++si) {
+    const int s = ord[si];
+    const M in = b.listed[s] > 0;
+    const V v = sel(in, b.v[0][s] + dt * b.rate[s], zero);
+    bad |= in & ~(v - v == 0);  // inf − inf and NaN − NaN are NaN
+    viol = vmax(viol, vmax(-v, v - 1.0));
+    sum += v;
+    out->nv[s] = v;
+  }
+  out->viol = vmax(viol, sum - 1.0);
+  out->nonfinite = bad;
+  // The projection where a value or the vapour is negative (project_cell).
+  const V vapour = 1.0 - sum;
+  V worst = zero;
+  for (int si = g0; si < ns; ++si) worst = vmin(worst, out->nv[ord[si]]);
+  worst = vmin(worst, vapour);
+  const M need = worst < 0;
+  if (any(need)) {
+    V theta = zero, count = zero - 1.0;
+    M done = ~need;
+    while (!all_true(done)) {
+      V s1 = sel(vapour > theta, vapour, zero), na = sel(vapour > theta, one, zero);
+      for (int si = g0; si < ns; ++si) {
+        const V v = out->nv[ord[si]];
+        const M above = v > theta;
+        s1 += sel(above, v, zero);
+        na += sel(above, one, zero);
+      }
+      done |= (na == count) | (na == 0);
+      count = na;
+      theta = sel(done, theta, vmax(theta, (s1 - 1.0) / na));
+    }
+    for (int si = g0; si < ns; ++si) {
+      V& v = out->nv[ord[si]];
+      v = sel(need, vmax(v - theta, zero), v);
+    }
+  }
+  // The new state's reductions, as the next fill sees it (sweep.cpp cell_state): its grains
+  // are the positive values; the vapour 1 − Σ of them, snapped, where positive.
+  V vsum = zero, npos = zero;
+  for (int si = g0; si < ns; ++si) {
+    const V v = out->nv[ord[si]];
+    vsum += sel(v > 0, v, zero);
+    npos += sel(v > 0, one, zero);
+  }
+  out->overflow = npos > nmax;
+  V pv = 1.0 - vsum;
+  pv = sel((pv < 1e-14) & (pv > -1e-14), zero, pv);
+  const M vap = pv > 0;
+  pv = sel(vap, pv, zero);
+  V ss = zero, sq = zero;
+  for (int si = g0; si < ns; ++si) {
+    const V v = vmax(out->nv[ord[si]], zero);
+    ss += v;
+    sq += v * v;
+  }
+  const V s1 = pv + ss;
+  const V s2 = 0.5 * (s1 * s1 - (sq + pv * pv));
+  V hs = zero;
+  for (int si = g0; si < ns; ++si) {
+    const V p = vmax(out->nv[ord[si]], zero);
+    hs += sel(p > 0, 3 * p * p - 2 * p * p * p + 2 * p * (s2 - p * (s1 - p)), zero);
+  }
+  // mobility_from_sums(pv, sg = ss, sgq = sq, hs)
+  out->mob = m.chi * (m.D_vol * hs + m.D_s * (4.0 * pv * ss) + m.D_gb * (2.0 * (ss * ss - sq)));
+  // τ/γ_max over the new phases (tau_listed, gamma_max_listed) where they are ≥ 2.
+  V gp = zero, suffix = zero;
+  for (int si = ns - 1; si >= g0; --si) {
+    const V p = vmax(out->nv[ord[si]], zero);
+    gp += p * suffix;
+    suffix += p;
+  }
+  const V n = npos + sel(vap, one, zero);
+  const V vp = sel(vap, pv * ss, zero), den = vp + gp;
+  const V npairs = 0.5 * n * (n - 1), nvp = sel(vap, n - 1, zero);
+  const V plain = (m.tau_s * nvp + m.tau_gb * (npairs - nvp)) / npairs;
+  const V tau = sel(den > 1e-12, (m.tau_s * vp + m.tau_gb * gp) / den, plain);
+  const V gs = sel(vap, zero + m.gamma_s, zero), gg = sel(npos >= 2, zero + m.gamma_gb, zero);
+  out->tau_gamma = sel(n >= 2, tau / vmax(gs, gg), zero + 1e300);
 }
 
 }  // namespace pfs

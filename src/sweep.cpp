@@ -120,9 +120,12 @@ struct CellRates {
 };
 
 // The sweep: planes of derived values filled ahead, every owned cell's rates handed to emit.
-template <class Emit>
+// Every owned cell's rates go to emit(o, c, CellRates); a full batch of interface cells in lanes
+// goes to emit_batch(batch, o[], c[], emit_lane), which may hand lane l to emit by emit_lane(l).
+template <class Emit, class EmitBatch>
 PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, SweepWork* w,
-                     const AdvectionField* adv, bool diffusion, const SweepExtras& x, Emit&& emit) {
+                     const AdvectionField* adv, bool diffusion, const SweepExtras& x, Emit&& emit,
+                     EmitBatch&& emit_batch) {
   PetscFunctionBeginUser;
   Box b;
   PetscCall(grid_box(g, &b));
@@ -151,12 +154,9 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
   // Interface cells in batches of kLanes (interface_lanes.hpp): each cell's rows are gathered
   // into its lane at its visit, the batch's rates computed and handed over when it is full.
   const bool lanes_on = m.sweep_lanes && !m.solid_surface && !m.chem_by_presence;
-  struct LaneCell {
-    PetscInt o, c;
-  };
   LaneBatch lb;
   lb.dim = g.dim;
-  LaneCell lc[kLanes];
+  PetscInt lane_o[kLanes], lane_c[kLanes];  // each lane's owned and ghosted index
   // phase → batch slot; kLaneSlots (the discard slot) for the phases not in the batch
   std::vector<int> slot_of(static_cast<size_t>(g.n_grains) + 1, kLaneSlots);
   int lane_list[kLaneSlots];
@@ -167,7 +167,8 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
     for (int s = 0; s < lb.ns; ++s)
       lb.vel[s] = advect && lb.phase[s] != model::kVapour ? adv->v(lb.phase[s] - 1) : nullptr;
     lane_interface_rates(&lb, m, g.dx, advect, advect ? adv->limiter : Limiter::Upwind);
-    for (int l = 0; l < lb.lanes; ++l) {
+    // Lane l as one cell's CellRates: its listed phases in order.
+    auto emit_lane = [&](int l) {
       CellRates cr;
       cr.kind = CellKind::Interface;
       int na = 0;
@@ -181,8 +182,9 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
       cr.vals = lane_vals;
       cr.rate = lane_rate;
       cr.dc = lb.dc[l];
-      emit(lc[l].o, lc[l].c, cr);
-    }
+      emit(lane_o[l], lane_c[l], cr);
+    };
+    emit_batch(static_cast<const LaneBatch&>(lb), lane_o, lane_c, emit_lane);
     for (int s = 0; s < lb.ns; ++s) slot_of[lb.phase[s]] = kLaneSlots;
     lb.ns = 0;
     lb.lanes = 0;
@@ -253,7 +255,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
     }
     ++w->interface_cells, ++w->lane_cells;
     lb.lanes = l + 1;
-    lc[l].o = b.oindex(i, j, k), lc[l].c = c;
+    lane_o[l] = b.oindex(i, j, k), lane_c[l] = c;
     const SweepWork::Derived& d0 = w->ring[r0];
     lb.mu[l] = d0.mu;
     double dc = 0;
@@ -564,6 +566,9 @@ PetscErrorCode rhs_sweep(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, S
   PetscCall(VecGetArrayRead(Uloc, &u));
   PetscCall(VecGetArray(F, &fa));
   const int dof = g.dof(), nmax = g.nmax;
+  auto each_lane = [](const LaneBatch& lb, const PetscInt*, const PetscInt*, auto& emit_lane) {
+    for (int l = 0; l < lb.lanes; ++l) emit_lane(l);
+  };
   PetscCall(sweep(g, m, u, w, adv, diffusion, x, [&](PetscInt o, PetscInt c, const CellRates& cr) {
     PetscScalar* out = fa + o * dof;
     for (int e = 0; e < dof; ++e) out[e] = 0.0;  // the id words' rate is 0
@@ -578,7 +583,7 @@ PetscErrorCode rhs_sweep(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, S
       while (a < cr.na && cr.list[a] < 1 + ids[e]) ++a;
       if (a < cr.na && cr.list[a] == 1 + ids[e]) out[g.value(e)] = cr.rate[a];
     }
-  }));
+  }, each_lane));
   PetscCall(VecRestoreArrayRead(Uloc, &u));
   PetscCall(VecRestoreArray(F, &fa));
   PetscFunctionReturn(0);
@@ -664,6 +669,32 @@ PetscErrorCode fused_euler_step(const Grid& g, const ModelParams& m, Vec Uloc, V
     const CellState st = cell_state(vv, ll, nc, cnew, m);
     max_mob = std::max(max_mob, st.mob);
     r.min_tau_over_gamma = std::min(r.min_tau_over_gamma, st.tau_gamma);
+  }, [&](const LaneBatch& lb, const PetscInt* o, const PetscInt* c, auto& emit_lane) {
+    // The same update of a batch in lanes (lane_euler_update); a lane that keeps more than
+    // N_max grains goes through the cell's path above (its overflow rule).
+    LaneUpdate up;
+    lane_euler_update(lb, m, dt, nmax, &up);
+    for (int l = 0; l < lb.lanes; ++l) {
+      if (up.overflow[l]) {
+        emit_lane(l);
+        continue;
+      }
+      PetscScalar* cell = un + o[l] * dof;
+      const double cnew = u[c[l] * dof + g.conc()] + dt * lb.dc[l];
+      if (!std::isfinite(cnew)) r.nonfinite += 1;
+      cell[g.conc()] = cnew;
+      if (up.nonfinite[l]) r.nonfinite += 1;
+      r.max_violation = std::max(r.max_violation, up.viol[l]);
+      int nz = 0;
+      for (int si = 0; si < lb.ns; ++si) {
+        const int s = lb.order[si];
+        if (lb.phase[s] == model::kVapour || !(up.nv[s][l] > 0)) continue;
+        nl[nz] = lb.phase[s] - 1, nv[nz++] = up.nv[s][l];
+      }
+      write_cell(g, cell, nl.data(), nv.data(), nz);
+      max_mob = std::max(max_mob, up.mob[l]);
+      r.min_tau_over_gamma = std::min(r.min_tau_over_gamma, up.tau_gamma[l]);
+    }
   }));
   PetscCall(VecRestoreArrayRead(Uloc, &u));
   PetscCall(VecRestoreArray(U, &un));

@@ -53,6 +53,20 @@ struct LaneBatch {
 // Fills b->order from b->phase (insertion sort: a handful).
 void lane_sort_slots(LaneBatch* b);
 
+// The explicit Euler update of a batch's grains (the fused step, sweep.cpp, lane by lane): the
+// new values φ + Δt rate of the listed grains (0 in the other slots), their departure from the
+// simplex before the projection, the simplex projection (projection.cpp's Michelot iteration),
+// and, in a lane whose new state keeps at most nmax grains, the reductions of the new state
+// (the sweep's cell_state: M, and τ/γ_max where it holds ≥ 2 phases).
+struct LaneUpdate {
+  LaneV nv[kLaneSlots];  // the grains' new values, projected (slots in b->order)
+  LaneV viol;            // largest departure from the simplex before the projection
+  LaneMask nonfinite;    // a new grain value is not finite
+  LaneMask overflow;     // more than nmax positive grains: the caller drops the smallest
+  LaneV mob, tau_gamma;  // the new state's M and τ/γ_max (1e300 below 2 phases); not overflow
+};
+void lane_euler_update(const LaneBatch& b, const ModelParams& m, double dt, int nmax, LaneUpdate* out);
+
 // The rates of every lane (b->order must be set). `advect`: with the advection of the grains
 // (b->vel, limiter l); dx the cell size (the advection divides by it, as the scalar sweep).
 void lane_interface_rates(LaneBatch* b, const ModelParams& m, double dx, bool advect, Limiter l);

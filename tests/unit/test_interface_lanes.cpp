@@ -10,6 +10,7 @@
 #include "pfsinter/advection.hpp"
 #include "pfsinter/interface_lanes.hpp"
 #include "pfsinter/model.hpp"
+#include "pfsinter/projection.hpp"
 
 namespace pfs {
 namespace {
@@ -168,6 +169,118 @@ TEST(InterfaceLanes, EqualTheScalarRatesAdvectedEveryLimiter) {
     check_batches(3, true, all[k], 10 + k);
     check_batches(2, true, all[k], 20 + k);
   }
+}
+
+// The fused step's update of one cell as sweep.cpp writes it (φ + Δt rate, the departure from
+// the simplex, project_cell, the new state's M and τ/γ_max), against lane_euler_update.
+TEST(InterfaceLanes, EulerUpdateEqualsTheCellByCellUpdate) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  ModelParams m;
+  const int nmax = 3;
+  int projected = 0, overflowed = 0, lanes_seen = 0;
+  for (int batch = 0; batch < 2000 / kLanes; ++batch) {
+    LaneBatch b;
+    b.ns = 0;
+    int slot_of[10];
+    std::fill(slot_of, slot_of + 10, -1);
+    std::vector<std::vector<int>> lists(kLanes);
+    for (int l = 0; l < kLanes; ++l) {
+      if (u(rng) < 0.5) lists[l].push_back(0);
+      std::vector<int> grains = {1, 2, 3, 4, 5, 6, 7, 8, 9};
+      std::shuffle(grains.begin(), grains.end(), rng);
+      const int ng = 1 + static_cast<int>(u(rng) * 4);
+      lists[l].insert(lists[l].end(), grains.begin(), grains.begin() + ng);
+      std::sort(lists[l].begin(), lists[l].end());
+      for (int p : lists[l])
+        if (slot_of[p] < 0) slot_of[p] = b.ns, b.phase[b.ns++] = p;
+    }
+    for (int s = 0; s < b.ns; ++s) b.listed[s] = LaneV{}, b.v[0][s] = LaneV{} + 0.3, b.rate[s] = LaneV{} + 1.0;
+    b.lanes = kLanes;
+    const double dt = 0.01;
+    std::vector<std::vector<double>> vals(kLanes), rates(kLanes);
+    for (int l = 0; l < kLanes; ++l) {
+      // Values near the simplex, rates that may push them off it (negative, or Σ > 1).
+      double left = 1.0;
+      for (int p : lists[l]) {
+        const double v = p == 0 ? 0.2 : left * u(rng);
+        if (p != 0) left -= v;
+        vals[l].push_back(v);
+        rates[l].push_back(40.0 * (u(rng) - 0.5));
+        const int s = slot_of[p];
+        b.listed[s][l] = 1.0, b.v[0][s][l] = v, b.rate[s][l] = rates[l].back();
+      }
+    }
+    lane_sort_slots(&b);
+    LaneUpdate up;
+    lane_euler_update(b, m, dt, nmax, &up);
+    for (int l = 0; l < kLanes; ++l) {
+      std::vector<double> nv;
+      std::vector<int> ids;
+      double sum = 0, viol = 0;
+      for (size_t a = 0; a < lists[l].size(); ++a) {
+        if (lists[l][a] == 0) continue;
+        const double v = vals[l][a] + dt * rates[l][a];
+        viol = std::max(viol, std::max(-v, v - 1.0));
+        sum += v;
+        nv.push_back(v);
+        ids.push_back(lists[l][a]);
+      }
+      viol = std::max(viol, sum - 1.0);
+      projected += project_cell(nv.data(), static_cast<int>(nv.size())) > 0;
+      EXPECT_EQ(up.viol[l], viol);
+      EXPECT_EQ(up.nonfinite[l], 0);
+      for (size_t a = 0; a < nv.size(); ++a)
+        EXPECT_NEAR(up.nv[slot_of[ids[a]]][l], nv[a], 1e-15) << "batch " << batch << " lane " << l;
+      std::vector<double> vv;
+      std::vector<int> ll;
+      double vs = 0;
+      for (double v : nv)
+        if (v > 0) vs += v;
+      double pv = 1.0 - vs;
+      if (pv < 1e-14 && pv > -1e-14) pv = 0.0;
+      if (pv > 0) vv.push_back(pv), ll.push_back(0);
+      for (size_t a = 0; a < nv.size(); ++a)
+        if (nv[a] > 0) vv.push_back(nv[a]), ll.push_back(ids[a]);
+      const int ngrains = static_cast<int>(vv.size()) - (pv > 0 ? 1 : 0);
+      EXPECT_EQ(up.overflow[l] != 0, ngrains > nmax);
+      ++lanes_seen;
+      if (ngrains > nmax) {
+        ++overflowed;
+        continue;
+      }
+      // sweep.cpp's cell_state, from model.hpp's terms.
+      double ss = 0, sq = 0;
+      for (int a = pv > 0 ? 1 : 0; a < static_cast<int>(vv.size()); ++a) ss += vv[a], sq += vv[a] * vv[a];
+      model::Sums sm;
+      sm.s1 = (pv > 0 ? pv : 0.0) + ss;
+      sm.s2 = 0.5 * (sm.s1 * sm.s1 - (sq + pv * pv));
+      double hs = 0;
+      for (int a = pv > 0 ? 1 : 0; a < static_cast<int>(vv.size()); ++a) hs += model::h_from_sums(sm, vv[a]);
+      const double mob = model::mobility_from_sums(m, pv > 0 ? pv : 0.0, ss, sq, hs);
+      EXPECT_NEAR(up.mob[l], mob, 1e-14 * std::fabs(mob) + 1e-300);
+      const int n = static_cast<int>(vv.size());
+      const double tg = n >= 2 ? model::tau_listed(vv.data(), ll.data(), n, m) / model::gamma_max_listed(ll.data(), n, m)
+                               : 1e300;
+      EXPECT_NEAR(up.tau_gamma[l], tg, 1e-14 * tg);
+    }
+  }
+  EXPECT_GT(projected, 100);   // the projection was exercised
+  EXPECT_GT(overflowed, 20);   // and the overflow flag
+  EXPECT_GT(lanes_seen - overflowed, 500);
+}
+
+// A non-finite rate is flagged in its lane only.
+TEST(InterfaceLanes, EulerUpdateFlagsANonFiniteLane) {
+  LaneBatch b;
+  b.ns = 2, b.lanes = kLanes;
+  b.phase[0] = 1, b.phase[1] = 2;
+  for (int s = 0; s < 2; ++s) b.listed[s] = LaneV{} + 1.0, b.v[0][s] = LaneV{} + 0.5, b.rate[s] = LaneV{};
+  b.rate[1][kLanes - 1] = NAN;
+  lane_sort_slots(&b);
+  LaneUpdate up;
+  lane_euler_update(b, ModelParams{}, 0.01, 6, &up);
+  for (int l = 0; l < kLanes; ++l) EXPECT_EQ(up.nonfinite[l] != 0, l == kLanes - 1) << "lane " << l;
 }
 
 }  // namespace
