@@ -186,8 +186,8 @@ std::vector<OptionSpec> pfsinter_option_table() {
        "test only: impose this velocity 'vx,vy[,vz]' on every grain (replaces -model)"},
       {"sweep_lanes", T::Flag, "true", 0, 0, "",
        "the sweep computes interior interface cells in vector lanes, 8 at a time with AVX-512 "
-       "(4 AVX2, 2 SSE2): the same rates to round-off, the fields 1.2-1.6x faster on a 3D "
-       "packing; false: one by one (to compare)"},
+       "(4 AVX2, 2 SSE2), and the explicit update of them: the same results to round-off, "
+       "the fields 1.8x faster on a 3D packing with AVX-512; false: one by one (to compare)"},
       {"allow_unused_options", T::Flag, "false", 0, 0, "",
        "do not fail on options that nothing reads or that have no effect in this run"},
   });
