@@ -196,6 +196,17 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
       if (ijk[d] < 2 || ijk[d] > g.N[d] - 3) return false;
     return !(x.nan_cell && i == x.nan_ijk[0] && j == x.nan_ijk[1] && k == x.nan_ijk[2]);
   };
+  // The solid's μ diffusion Σ_faces M_f (μ_n − μ_c)/Δx² of the cell d0 from its face
+  // neighbours' ring slots rn.
+  auto diffusion_rate = [&](const SweepWork::Derived& d0, const PetscInt* rn, int count) {
+    double dc = 0;
+    for (int q = 0; q < count; ++q) {
+      const SweepWork::Derived& dn = w->ring[rn[q]];
+      dc += diffusion_face_flux(d0.mob, d0.mu, dn.mob, dn.mu);
+    }
+    flops += 4.0 * count + 1;
+    return dc * inv_dx2;
+  };
   // Marks cell c's phases in lane l (creating the slots the batch lacks); false where the
   // slots overflow (the lane's marks and the new slots are then undone). *na: phases marked.
   auto mark_phases = [&](int l, const PetscInt* ring_of, const PetscInt* cell_of, int ncells, int* na) {
@@ -258,16 +269,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
     lane_o[l] = b.oindex(i, j, k), lane_c[l] = c;
     const SweepWork::Derived& d0 = w->ring[r0];
     lb.mu[l] = d0.mu;
-    double dc = 0;
-    if (diffusion) {
-      for (int q = 0; q < f.count; ++q) {
-        const SweepWork::Derived& dn = w->ring[rn[q]];
-        dc += diffusion_face_flux(d0.mob, d0.mu, dn.mob, dn.mu);
-      }
-      dc *= inv_dx2;
-      flops += 4.0 * f.count + 1;
-    }
-    lb.dc[l] = dc;
+    lb.dc[l] = diffusion ? diffusion_rate(d0, rn, f.count) : 0.0;
     // Rows 0, ±1 along each axis (and ±2 advecting): t = 1 + 4d + {0, 1, 2, 3}. Every stored
     // grain of the batch goes to its slot (the others to the discard slot); lane_interface_rates
     // zeroes the slots this cell does not list.
@@ -327,17 +329,8 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
               rn[q] = r0 + delta;
           }
         }
-        // The solid's μ diffusion Σ_faces M_f (μ_n − μ_c)/Δx² (from the ring), and the hand-over
-        // of a cell's rates (with -test_nan_step's NaN): shared by the shortcuts and the rest.
-        auto diffusion_rate = [&](const SweepWork::Derived& d0) {
-          double dc = 0;
-          for (int q = 0; q < f.count; ++q) {
-            const SweepWork::Derived& dn = w->ring[rn[q]];
-            dc += diffusion_face_flux(d0.mob, d0.mu, dn.mob, dn.mu);
-          }
-          flops += 4.0 * f.count + 1;
-          return dc * inv_dx2;
-        };
+        // The hand-over of a cell's rates (with -test_nan_step's NaN): shared by the shortcuts
+        // and the rest.
         auto hand_over = [&](CellRates& cr) {
           if (x.nan_cell && i == x.nan_ijk[0] && j == x.nan_ijk[1] && k == x.nan_ijk[2]) {
             cr.dc = NAN;
@@ -356,7 +349,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
           if (empty || bulk) {
             CellRates cr;
             cr.kind = empty ? CellKind::Vapour : CellKind::Bulk;
-            if (bulk && diffusion) cr.dc = diffusion_rate(d0);
+            if (bulk && diffusion) cr.dc = diffusion_rate(d0, rn, f.count);
             hand_over(cr);
             return;
           }
@@ -406,7 +399,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
           // Vapour only: M = 0 and h = 0 throughout the stencil, every rate is exactly zero.
           cr.kind = CellKind::Vapour;
         } else {
-          double dc = diffusion ? diffusion_rate(d0) : 0.0;
+          double dc = diffusion ? diffusion_rate(d0, rn, f.count) : 0.0;
           if (na == 1) {
             // One grain, no vapour: its φ is 1 throughout, no φ rate and no net advection
             // (the same velocity on both faces of a constant field); only μ diffuses.
