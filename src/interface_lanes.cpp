@@ -75,7 +75,7 @@ void lane_interface_rates(LaneBatch* b, const ModelParams& m, double dx, bool ad
   for (int t = 0; t < 13; ++t)
     for (int s = 0; s < ns; ++s) {
       b->v[t][s] = sel(in_list[s], b->v[t][s], zero);
-      b->h[t][s] = sel(in_list[s], b->h[t][s], zero);
+      if (advect) b->h[t][s] = sel(in_list[s], b->h[t][s], zero);
     }
   V grad[kLaneSlots], force[kLaneSlots], sup[kLaneSlots];
   for (int s = 0; s < ns; ++s) grad[s] = zero;

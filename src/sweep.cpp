@@ -281,11 +281,9 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
       const int* id = w->ids_at(r);
       const PetscScalar* uq = u + cc * dof;
       const double* hv = w->h_at(r);
-      for (int e = 0; e < dd.n; ++e) {
-        const int s = slot_of[1 + id[e]];
-        lb.v[t][s][l] = uq[e];
-        lb.h[t][s][l] = hv[e];
-      }
+      for (int e = 0; e < dd.n; ++e) lb.v[t][slot_of[1 + id[e]]][l] = uq[e];
+      if (advect)  // h is read by the advection only
+        for (int e = 0; e < dd.n; ++e) lb.h[t][slot_of[1 + id[e]]][l] = hv[e];
     };
     gather(0, r0, c);
     for (int d = 0; d < g.dim; ++d) {
