@@ -148,12 +148,15 @@ PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
   const double dv = g.cell_volume();
   out->surface.assign(spec.surface ? 2 * N + 2 : 0, 0.0);
   out->advmu.assign(spec.advmu ? 6 * N : 0, 0.0);
+  out->gb_cells.clear();
   PairTable pairs;
   CellPhases ph;
   PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
+    const SweepWork::Derived& dc = w->at(c);
+    // The vapour alone, or one grain without vapour: no surface weight, no pair.
+    if (dc.cls != SweepWork::Derived::kMixed) return;
     positive_phases(*w, c, u, dof, &ph);
     if (ph.n == 0) return;  // vapour only
-    const SweepWork::Derived& dc = w->at(c);
     const PetscInt ijk[3] = {i, j, k};
     if (spec.surface && dc.phi_v > 0)
       for (int e = 0; e < ph.n; ++e) {
@@ -167,6 +170,7 @@ PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
       }
     if (spec.gb)
       gb_pairs(ph, dc.phi_v, spec.gbp, [&](int ga, int gb, double wgt) {
+        if (out->gb_cells.empty() || out->gb_cells.back() != c) out->gb_cells.push_back(c);
         const Vec3 gr = grad_difference(g, b, *w, u, ijk, ga, gb);
         const double len = std::sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]);
         PairSum& ps = pairs.at(ga, gb);
@@ -214,9 +218,9 @@ PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepWork* w,
-                           const AdvectionField& adv, const GbParams& gbp,
-                           const std::vector<Contact>& contacts, std::vector<double>* mean) {
+PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, const AdvectionField& adv,
+                           const GbParams& gbp, const std::vector<Contact>& contacts,
+                           const std::vector<PetscInt>& gb_cells, std::vector<double>* mean) {
   PetscFunctionBeginUser;
   Box b;
   PetscCall(grid_box(g, &b));
@@ -225,6 +229,16 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
   PetscCall(VecGetArrayRead(Uloc, &u));
   const int dof = g.dof();
   const double dv = g.cell_volume();
+  // The 13 cells of the upwind stencil (row t: the cell, then 1 + 4d + {0, 1, 2, 3} for −1,
+  // −2, +1, +2 along d, the sweep's layout), each decoded as the ring's fill does.
+  struct Decoded {
+    SweepWork::Derived d;
+    int id[kMaxPhases];
+    double h[kMaxPhases];
+    const PetscScalar* u = nullptr;  // nullptr: outside the domain
+  };
+  Decoded row[13];
+  const int row_of[5] = {1, 0, 0, 2, 3};  // offset −2, −1, (0), +1, +2 along d → t − 1 − 4d
   // The active grains: those of the cell and its (up to 6) face neighbours.
   constexpr int kActive = 7 * kMaxPhases;
   int active[kActive];
@@ -232,67 +246,71 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
   const double* vel[kActive];
   ListedFaces faces;
   faces.resize(kActive);
-  // Their φ and h at the 13 cells of the upwind stencil (row t: the cell, then 1 + 4d + {0, 1,
-  // 2, 3} for −1, −2, +1, +2 along d, the sweep's layout), gathered once per cell: the face
-  // reconstructions (listed_advection, the sweep's) then read rows, not each cell's ids.
+  // Their φ and h at the 13 rows, gathered once per cell: the face reconstructions
+  // (listed_advection, the sweep's) then read rows, not each cell's ids.
   std::vector<double> tab_v(13 * static_cast<size_t>(kActive)), tab_h(tab_v.size());
   std::vector<int> pos(adv.velocity.size(), -1);  // grain id → active index, −1 elsewhere
-  const int row_of[5] = {1, 0, 0, 2, 3};  // offset −2, −1, (0), +1, +2 along d → t − 1 − 4d
   PairTable pairs;
-  CellPhases ph, nb;
-  PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
-    positive_phases(*w, c, u, dof, &ph);
-    if (ph.n == 0) return;  // vapour only
-    const SweepWork::Derived& dc = w->at(c);
+  CellPhases ph;
+  for (const PetscInt c : gb_cells) {
+    const PetscInt ijk[3] = {b.gs[0] + c % b.gm[0], b.gs[1] + (c / b.gm[0]) % b.gm[1],
+                             g.dim == 3 ? b.gs[2] + c / (b.gm[0] * b.gm[1]) : 0};
+    auto decode = [&](int t, PetscInt cc) {
+      row[t].u = u + cc * dof;
+      fill_cell(g, m, row[t].u, &row[t].d, row[t].id, row[t].h);
+    };
+    for (int t = 0; t < 13; ++t) row[t].u = nullptr;
+    decode(0, c);
+    for (int d = 0; d < g.dim; ++d)
+      for (int o = -2; o <= 2; ++o)
+        if (o != 0 && ijk[d] + o >= 0 && ijk[d] + o < g.N[d]) decode(1 + 4 * d + row_of[o + 2], c + o * st.stride(d));
+    const Decoded& r0 = row[0];
+    ph.n = 0;
+    for (int e = 0; e < r0.d.n; ++e)
+      if (r0.u[e] > 0) ph.id[ph.n] = r0.id[e], ph.v[ph.n++] = r0.u[e];
     bool rate_known = false;
     double rate = 0;
-    gb_pairs(ph, dc.phi_v, gbp, [&](int ga, int gb, double wgt) {
+    gb_pairs(ph, r0.d.phi_v, gbp, [&](int ga, int gb, double wgt) {
       if (!rate_known) {
         // χ ∂μ/∂t of the advection alone: each active grain's −A_g outside λ, the derived
         // vapour −ΣA_g where active, else the grains' mean removed; the solid with
         // J = Σ h_g v_g (tests/unit/reference_mu_rate.hpp writes the same cell by cell).
-        // Active: the phases with a positive value at the cell or a face neighbour.
-        const FaceNeighbours f = st.faces(i, j, k);
-        bool vapour = dc.phi_v > 0;
+        // Active: the phases with a positive value at the cell or a face neighbour (rows
+        // 1 + 4d and 3 + 4d).
+        bool vapour = r0.d.phi_v > 0;
         // Each grain once (pos marks it, as the sweep's list does), then ascending ids: a
         // handful, so an insertion sort.
         int na = 0;
-        auto add = [&](int id) {
-          if (pos[static_cast<size_t>(id)] < 0) pos[static_cast<size_t>(id)] = 0, active[na++] = id;
+        auto add_positive = [&](const Decoded& q) {
+          for (int e = 0; e < q.d.n; ++e)
+            if (q.u[e] > 0 && pos[static_cast<size_t>(q.id[e])] < 0)
+              pos[static_cast<size_t>(q.id[e])] = 0, active[na++] = q.id[e];
         };
-        for (int e = 0; e < ph.n; ++e) add(ph.id[e]);
-        for (int q = 0; q < f.count; ++q) {
-          vapour = vapour || w->at(f.idx[q]).phi_v > 0;
-          positive_phases(*w, f.idx[q], u, dof, &nb);
-          for (int e = 0; e < nb.n; ++e) add(nb.id[e]);
-        }
+        add_positive(r0);
+        for (int d = 0; d < g.dim; ++d)
+          for (const int t : {1 + 4 * d, 3 + 4 * d})
+            if (row[t].u) {
+              vapour = vapour || row[t].d.phi_v > 0;
+              add_positive(row[t]);
+            }
         for (int x = 1; x < na; ++x)
           for (int y = x; y > 0 && active[y - 1] > active[y]; --y) std::swap(active[y - 1], active[y]);
         for (int q = 0; q < na; ++q) pos[static_cast<size_t>(active[q])] = q;
-        const PetscInt ijk[3] = {i, j, k};
-        auto gather = [&](int t, PetscInt cc) {
+        for (int t = 0; t < 13; ++t) {
+          if (!row[t].u) continue;
           double* qv = &tab_v[static_cast<size_t>(t) * na];
           double* qh = &tab_h[static_cast<size_t>(t) * na];
           for (int a = 0; a < na; ++a) qv[a] = 0.0, qh[a] = 0.0;
-          const PetscInt r = w->ring_index(cc);
-          const int* id = w->ids_at(r);
-          const double* hv = w->h_at(r);
-          const PetscScalar* uq = u + cc * dof;
-          for (int e = 0, n = w->ring[r].n; e < n; ++e) {
-            const int a = pos[static_cast<size_t>(id[e])];
-            if (a >= 0) qv[a] = uq[e], qh[a] = hv[e];
+          for (int e = 0; e < row[t].d.n; ++e) {
+            const int a = pos[static_cast<size_t>(row[t].id[e])];
+            if (a >= 0) qv[a] = row[t].u[e], qh[a] = row[t].h[e];
           }
-        };
-        gather(0, c);
-        for (int d = 0; d < g.dim; ++d)
-          for (int o = -2; o <= 2; ++o)
-            if (o != 0 && ijk[d] + o >= 0 && ijk[d] + o < g.N[d])
-              gather(1 + 4 * d + row_of[o + 2], c + o * st.stride(d));
+        }
         for (int q = 0; q < na; ++q) vel[q] = adv.v(active[q]);
         listed_advection(g, ijk, tab_v.data(), tab_h.data(), na, na, vel, adv.limiter, &faces, sum_v, sum_h);
         int nc = 1;
         double dcs = 0, mn = 0;
-        pc[0] = dc.phi_v;
+        pc[0] = r0.d.phi_v;
         dphi[0] = 0;
         for (int q = 0; q < na; ++q) {
           pc[nc] = tab_v[static_cast<size_t>(q)];  // row 0: the cell
@@ -318,7 +336,7 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
       ps.V += wgt * dv;
       ps.S += wgt * rate * dv;
     });
-  }));
+  }
   PetscCall(VecRestoreArrayRead(Uloc, &u));
   std::vector<std::pair<std::pair<PetscInt, PetscInt>, PairSum>> total;
   PetscCall(reduce(PetscObjectComm((PetscObject)g.da), pairs, &total));

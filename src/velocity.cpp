@@ -277,7 +277,7 @@ PetscErrorCode GrainMotion::measure_responses(const Grid& g, const ModelParams& 
   // χμ: the deficit removed per unit normal jump, R_b.
   field_.velocity = ut;
   std::vector<double> resp;
-  PetscCall(gb_response(g, m, Uloc, &sweep_, field_, gp, *all, &resp));
+  PetscCall(gb_response(g, m, Uloc, field_, gp, *all, sums_.gb_cells, &resp));
   std::vector<double> jump(all->size()), asked(all->size());
   for (size_t q = 0; q < all->size(); ++q) {
     jump[q] = normal_jump((*all)[q], ut);

@@ -28,6 +28,8 @@ struct GrainSweepSums {
   std::vector<double> advmu;     // [6 g + d]: Σ μ Δ∇_d dV, [6 g + 3 + d]: Σ Δ∇_d dV
   std::vector<Contact> contacts; // sorted by (a, b): V, A, area, nbar; du = l0 Σ w μ n̂ / V and
                                  // mean = Σ w μ / V (μ as the density: scale for another)
+  std::vector<PetscInt> gb_cells; // with gb: the ghosted indices of this rank's GB cells, in
+                                 // visiting order (what gb_response visits)
 };
 
 // One pass over the ghosted state Uloc; per-grain sums for the grid's g.n_grains grains. All
@@ -37,9 +39,11 @@ PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
 
 // For each contact of `contacts` (sorted, as grain_sweep made them): the GB-weighted mean of
 // χ ∂μ/∂t from the advection alone with the velocities of `adv` at the GB cells (the unit
-// tests' reference: advection_mu_rate, tests/unit/reference_mu_rate.hpp). Collective.
-PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, SweepWork* w,
-                           const AdvectionField& adv, const GbParams& gbp,
-                           const std::vector<Contact>& contacts, std::vector<double>* mean);
+// tests' reference: advection_mu_rate, tests/unit/reference_mu_rate.hpp). It visits only
+// `gb_cells` (grain_sweep's, of the same Uloc) and decodes their 13-cell stencils itself:
+// a few per cent of the cells, so no ring of whole planes. Collective.
+PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, const AdvectionField& adv,
+                           const GbParams& gbp, const std::vector<Contact>& contacts,
+                           const std::vector<PetscInt>& gb_cells, std::vector<double>* mean);
 
 }  // namespace pfs

@@ -538,7 +538,7 @@ TEST(GrainSweep, EqualsTheReferenceGbIntegralsAndResponse) {
   std::vector<Contact> rref;
   gb_contacts(g, st.U, r, gp, &rref);
   std::vector<double> resp;
-  ASSERT_EQ(gb_response(g, st.m, st.Ul, &w, adv, gp, sums.contacts, &resp), 0);
+  ASSERT_EQ(gb_response(g, st.m, st.Ul, adv, gp, sums.contacts, sums.gb_cells, &resp), 0);
   ASSERT_EQ(resp.size(), 1u);
   EXPECT_GT(std::fabs(rref[0].mean), 1e-3);
   EXPECT_NEAR(resp[0], rref[0].mean, 1e-10 * std::fabs(rref[0].mean));
