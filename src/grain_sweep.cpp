@@ -148,15 +148,28 @@ PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
   const double dv = g.cell_volume();
   out->surface.assign(spec.surface ? 2 * N + 2 : 0, 0.0);
   out->advmu.assign(spec.advmu ? 6 * N : 0, 0.0);
+  out->moments.assign(spec.moments ? 4 * N : 0, 0.0);
   out->gb_cells.clear();
   PairTable pairs;
   CellPhases ph;
   PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
     const SweepWork::Derived& dc = w->at(c);
-    // The vapour alone, or one grain without vapour: no surface weight, no pair.
-    if (dc.cls != SweepWork::Derived::kMixed) return;
+    if (dc.cls == SweepWork::Derived::kVapourOnly) return;
+    const Vec3 x = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
+    auto moment = [&](int grain, double v) {  // grain_table's moments
+      double* s = out->moments.data() + 4 * static_cast<size_t>(grain);
+      s[0] += v * dv;
+      for (int d = 0; d < 3; ++d) s[1 + d] += v * dv * x[d];
+    };
+    // One grain without vapour: its moment only (no surface weight, no pair).
+    if (dc.cls != SweepWork::Derived::kMixed) {
+      if (spec.moments) moment(dc.cls, u[c * dof + g.value(0)]);
+      return;
+    }
     positive_phases(*w, c, u, dof, &ph);
     if (ph.n == 0) return;  // vapour only
+    if (spec.moments)
+      for (int e = 0; e < ph.n; ++e) moment(ph.id[e], ph.v[e]);
     const PetscInt ijk[3] = {i, j, k};
     if (spec.surface && dc.phi_v > 0)
       for (int e = 0; e < ph.n; ++e) {
@@ -200,7 +213,7 @@ PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
   }));
   PetscCall(VecRestoreArrayRead(Uloc, &u));
   MPI_Comm comm = PetscObjectComm((PetscObject)g.da);
-  for (std::vector<double>* v : {&out->surface, &out->advmu})
+  for (std::vector<double>* v : {&out->surface, &out->advmu, &out->moments})
     if (!v->empty())
       PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, v->data(), static_cast<int>(v->size()), MPI_DOUBLE, MPI_SUM, comm));
   out->contacts.clear();

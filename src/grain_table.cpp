@@ -44,14 +44,17 @@ PetscErrorCode grain_table_update(const Grid& g, Vec state, GrainTable* t) {
   PetscCall(local_moments(g, state, &sums));
   PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, sums.data(), static_cast<int>(sums.size()),
                              MPI_DOUBLE, MPI_SUM, comm));
+  grain_table_set_moments(t, sums);
+  PetscFunctionReturn(0);
+}
+
+void grain_table_set_moments(GrainTable* t, const std::vector<double>& sums) {
   for (auto& gr : t->grains) {
     const double* m = sums.data() + 4 * gr.id;
     gr.mass = m[0];
-    // A vanished grain keeps its last barycentre.
     if (m[0] > 0.0)
       for (int d = 0; d < 3; ++d) gr.x[d] = m[1 + d] / m[0];
   }
-  PetscFunctionReturn(0);
 }
 
 void grain_table_set_velocities(GrainTable* t, const std::vector<Vec3>& u, double dt) {

@@ -159,12 +159,12 @@ PetscErrorCode GrainMotion::update(const Grid& g, const ModelParams& m, Vec U, V
   PetscFunctionBeginUser;
   *rep = MotionReport{};
   rep->updated = true;
-  // The grains' masses and barycentres (ADV-μ's F/m, the contact solve's barycentres).
-  PetscCall(grain_table_update(g, U, &table_));
   PetscCall(DMGlobalToLocal(g.da, U, INSERT_VALUES, Uloc));
-  // One pass for everything the model needs (grain_sweep.hpp): the surface sums and the GB
+  // One pass for everything the model needs (grain_sweep.hpp): the grains' masses and
+  // barycentres (ADV-μ's F/m, the contact solve's barycentres), the surface sums and the GB
   // integrals (MDi) or ADV-μ's force sums.
   GrainSweepSpec spec;
+  spec.moments = true;
   spec.surface = p_.model == MotionModel::MDi || p_.model == MotionModel::AdvMu;
   spec.surface_truncated = p_.mu_hat_truncated;
   spec.gb = p_.model == MotionModel::MDi;
@@ -173,6 +173,7 @@ PetscErrorCode GrainMotion::update(const Grid& g, const ModelParams& m, Vec U, V
   spec.gbp.g_T = p_.g_T;
   spec.gbp.vapour_max = p_.gb_vapour_max;
   PetscCall(grain_sweep(g, m, Uloc, &sweep_, spec, &sums_));
+  grain_table_set_moments(&table_, sums_.moments);
   switch (p_.model) {
     case MotionModel::DO:
       break;

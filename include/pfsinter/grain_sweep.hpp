@@ -20,12 +20,14 @@ struct GrainSweepSpec {
   bool surface_truncated = false;  // w = 0 where φ_Vφ_g < g_T (-mu_hat_region gT)
   bool gb = false;       // GB pairs: V, Σ w μ, Σ w μ n̂, Σ w n̂ (w = 4φ_aφ_b ≥ 4 g_T)
   bool advmu = false;    // ADV-μ: Σ μ (∇φ_g − ∇φ_β) dV and Σ (∇φ_g − ∇φ_β) dV per grain
+  bool moments = false;  // Σ φ_g dV and Σ φ_g x dV per grain (grain_table_set_moments)
   GbParams gbp;          // g_T, ε, the vapour bound of a GB cell
 };
 
 struct GrainSweepSums {
   std::vector<double> surface;   // [2 g]: Σ w μ, [2 g + 1]: Σ w; [2N], [2N + 1]: all grains
   std::vector<double> advmu;     // [6 g + d]: Σ μ Δ∇_d dV, [6 g + 3 + d]: Σ Δ∇_d dV
+  std::vector<double> moments;   // [4 g]: Σ φ_g dV, [4 g + 1 + d]: Σ φ_g x_d dV
   std::vector<Contact> contacts; // sorted by (a, b): V, A, area, nbar; du = l0 Σ w μ n̂ / V and
                                  // mean = Σ w μ / V (μ as the density: scale for another)
   std::vector<PetscInt> gb_cells; // with gb: the ghosted indices of this rank's GB cells, in

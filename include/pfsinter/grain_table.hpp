@@ -35,6 +35,10 @@ struct GrainTable {
 // scene's g.n_grains grains. Collective.
 PetscErrorCode grain_table_update(const Grid& g, Vec state, GrainTable* t);
 
+// Mass and barycentre of every grain from global sums [4 g]: Σ φ_g dV, [4 g + 1 + d]: Σ φ_g x_d dV
+// (a vanished grain keeps its last barycentre).
+void grain_table_set_moments(GrainTable* t, const std::vector<double>& sums);
+
 // v_g = u_g / dt for all grains (MDi: the step's displacement as a velocity).
 void grain_table_set_velocities(GrainTable* t, const std::vector<Vec3>& u, double dt);
 
