@@ -1,7 +1,7 @@
 // What the velocity models need from the fields per grain and per grain boundary, in one pass
-// over the owned cells with the sweep's ring (sweep.hpp): surface sums for μ̂, the GB
-// integrals, ADV-μ's force sums; and, for MDi's constraint form, the GB response to trial
-// velocities in a second pass over the GB cells only.
+// over the owned cells with the sweep's ring (sweep.hpp): the grains' moments, surface sums
+// for μ̂, the GB integrals, ADV-μ's force sums; and, for MDi's constraint form, the GB
+// response to trial velocities in a second pass over the GB cells only (no ring).
 //
 // A phase belongs to the grain its stored id names; a cell's phases are its entries with a
 // positive value. The GB sums are those of gb_contacts, cell for cell.

@@ -516,10 +516,22 @@ TEST(GrainSweep, EqualsTheReferenceGbIntegralsAndResponse) {
   gb_contacts(g, st.U, mu, gp, &ref);
   GrainSweepSpec spec;
   spec.gb = true;
+  spec.moments = true;
   spec.gbp = gp;
   SweepWork w;
   GrainSweepSums sums;
   ASSERT_EQ(grain_sweep(g, st.m, st.Ul, &w, spec, &sums), 0);
+  // The moments are grain_table_update's (its own pass over the global state), the one-grain
+  // cells included.
+  GrainTable want = motion.table(), got = want;
+  ASSERT_EQ(grain_table_update(g, st.U, &want), 0);
+  grain_table_set_moments(&got, sums.moments);
+  for (size_t q = 0; q < want.grains.size(); ++q) {
+    EXPECT_GT(want.grains[q].mass, 0.0);
+    EXPECT_NEAR(got.grains[q].mass, want.grains[q].mass, 1e-12 * want.grains[q].mass);
+    for (int d = 0; d < 2; ++d) EXPECT_NEAR(got.grains[q].x[d], want.grains[q].x[d], 1e-12 * g.dx * g.N[0]);
+  }
+  EXPECT_FALSE(sums.gb_cells.empty());
   ASSERT_EQ(ref.size(), 1u);
   ASSERT_EQ(sums.contacts.size(), 1u);
   const Contact &a = ref[0], &c = sums.contacts[0];
