@@ -250,7 +250,12 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, const 
     double h[kMaxPhases];
     const PetscScalar* u = nullptr;  // nullptr: outside the domain
   };
-  Decoded row[13];
+  // row[t] points into pool; the x rows of a GB cell right after the one before (along x) are
+  // that cell's rows shifted by one, so only its +2 cell is decoded anew.
+  Decoded pool[13];
+  Decoded* row[13];
+  for (int t = 0; t < 13; ++t) row[t] = &pool[t];
+  PetscInt prev_c = -1;
   const int row_of[5] = {1, 0, 0, 2, 3};  // offset −2, −1, (0), +1, +2 along d → t − 1 − 4d
   // The active grains: those of the cell and its (up to 6) face neighbours.
   constexpr int kActive = 7 * kMaxPhases;
@@ -269,15 +274,28 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, const 
     const PetscInt ijk[3] = {b.gs[0] + c % b.gm[0], b.gs[1] + (c / b.gm[0]) % b.gm[1],
                              g.dim == 3 ? b.gs[2] + c / (b.gm[0] * b.gm[1]) : 0};
     auto decode = [&](int t, PetscInt cc) {
-      row[t].u = u + cc * dof;
-      fill_cell(g, m, row[t].u, &row[t].d, row[t].id, row[t].h);
+      row[t]->u = u + cc * dof;
+      fill_cell(g, m, row[t]->u, &row[t]->d, row[t]->id, row[t]->h);
     };
-    for (int t = 0; t < 13; ++t) row[t].u = nullptr;
-    decode(0, c);
-    for (int d = 0; d < g.dim; ++d)
+    // The same ghosted row, one cell on (c − 1 owned, so not the wrap to the next row).
+    const bool next_along_x = c == prev_c + 1 && ijk[0] > b.xs[0];
+    prev_c = c;
+    if (next_along_x) {  // −2 ← −1 ← 0 ← +1 ← +2 (rows 2, 1, 0, 3, 4); the old −2 takes the new +2
+      Decoded* freed = row[2];
+      row[2] = row[1], row[1] = row[0], row[0] = row[3], row[3] = row[4], row[4] = freed;
+      row[4]->u = nullptr;
+      if (ijk[0] + 2 < g.N[0]) decode(4, c + 2);
+    } else {
+      for (int t = 0; t < 5; ++t) row[t]->u = nullptr;
+      decode(0, c);
+      for (int o = -2; o <= 2; ++o)
+        if (o != 0 && ijk[0] + o >= 0 && ijk[0] + o < g.N[0]) decode(1 + row_of[o + 2], c + o);
+    }
+    for (int t = 5; t < 13; ++t) row[t]->u = nullptr;
+    for (int d = 1; d < g.dim; ++d)
       for (int o = -2; o <= 2; ++o)
         if (o != 0 && ijk[d] + o >= 0 && ijk[d] + o < g.N[d]) decode(1 + 4 * d + row_of[o + 2], c + o * st.stride(d));
-    const Decoded& r0 = row[0];
+    const Decoded& r0 = *row[0];
     ph.n = 0;
     for (int e = 0; e < r0.d.n; ++e)
       if (r0.u[e] > 0) ph.id[ph.n] = r0.id[e], ph.v[ph.n++] = r0.u[e];
@@ -302,21 +320,21 @@ PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, const 
         add_positive(r0);
         for (int d = 0; d < g.dim; ++d)
           for (const int t : {1 + 4 * d, 3 + 4 * d})
-            if (row[t].u) {
-              vapour = vapour || row[t].d.phi_v > 0;
-              add_positive(row[t]);
+            if (row[t]->u) {
+              vapour = vapour || row[t]->d.phi_v > 0;
+              add_positive(*row[t]);
             }
         for (int x = 1; x < na; ++x)
           for (int y = x; y > 0 && active[y - 1] > active[y]; --y) std::swap(active[y - 1], active[y]);
         for (int q = 0; q < na; ++q) pos[static_cast<size_t>(active[q])] = q;
         for (int t = 0; t < 13; ++t) {
-          if (!row[t].u) continue;
+          if (!row[t]->u) continue;
           double* qv = &tab_v[static_cast<size_t>(t) * na];
           double* qh = &tab_h[static_cast<size_t>(t) * na];
           for (int a = 0; a < na; ++a) qv[a] = 0.0, qh[a] = 0.0;
-          for (int e = 0; e < row[t].d.n; ++e) {
-            const int a = pos[static_cast<size_t>(row[t].id[e])];
-            if (a >= 0) qv[a] = row[t].u[e], qh[a] = row[t].h[e];
+          for (int e = 0; e < row[t]->d.n; ++e) {
+            const int a = pos[static_cast<size_t>(row[t]->id[e])];
+            if (a >= 0) qv[a] = row[t]->u[e], qh[a] = row[t]->h[e];
           }
         }
         for (int q = 0; q < na; ++q) vel[q] = adv.v(active[q]);
