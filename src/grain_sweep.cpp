@@ -5,6 +5,7 @@
 #include <unordered_map>
 
 #include "pfsinter/allgather.hpp"
+#include "pfsinter/grain_table.hpp"
 #include "pfsinter/model.hpp"
 #include "pfsinter/phases.hpp"
 #include "pfsinter/stencil.hpp"
@@ -156,10 +157,8 @@ PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
     const SweepWork::Derived& dc = w->at(c);
     if (dc.cls == SweepWork::Derived::kVapourOnly) return;
     const Vec3 x = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
-    auto moment = [&](int grain, double v) {  // grain_table's moments
-      double* s = out->moments.data() + 4 * static_cast<size_t>(grain);
-      s[0] += v * dv;
-      for (int d = 0; d < 3; ++d) s[1 + d] += v * dv * x[d];
+    auto moment = [&](int grain, double v) {
+      add_moment(out->moments.data() + 4 * static_cast<size_t>(grain), v, dv, x);
     };
     // One grain without vapour: its moment only (no surface weight, no pair).
     if (dc.cls != SweepWork::Derived::kMixed) {

@@ -22,9 +22,7 @@ PetscErrorCode local_moments(const Grid& g, Vec state, std::vector<double>* sums
         const Vec3 p = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
         for (int e = 0; e < ph.n; ++e) {
           if (ph.v[e] <= 0.0) continue;
-          double* m = sums->data() + 4 * static_cast<size_t>(ph.id[e]);
-          m[0] += ph.v[e] * dv;
-          for (int d = 0; d < 3; ++d) m[1 + d] += ph.v[e] * dv * p[d];
+          add_moment(sums->data() + 4 * static_cast<size_t>(ph.id[e]), ph.v[e], dv, p);
         }
       }
   PetscCall(VecRestoreArrayRead(state, &a));

@@ -35,6 +35,13 @@ struct GrainTable {
 // scene's g.n_grains grains. Collective.
 PetscErrorCode grain_table_update(const Grid& g, Vec state, GrainTable* t);
 
+// One cell's share of a grain's moment sums s[0..3] (Σ φ dV, Σ φ x_d dV): its value v, the cell
+// volume dv, the cell centre x. The one expression of both passes that sum them.
+inline void add_moment(double* s, double v, double dv, const Vec3& x) {
+  s[0] += v * dv;
+  for (int d = 0; d < 3; ++d) s[1 + d] += v * dv * x[d];
+}
+
 // Mass and barycentre of every grain from global sums [4 g]: Σ φ_g dV, [4 g + 1 + d]: Σ φ_g x_d dV
 // (a vanished grain keeps its last barycentre).
 void grain_table_set_moments(GrainTable* t, const std::vector<double>& sums);
