@@ -217,9 +217,29 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
     flops += 4.0 * count + 1;
     return dc * inv_dx2;
   };
-  // Marks cell c's phases in lane l (creating the slots the batch lacks); false where the
-  // slots overflow (the lane's marks and the new slots are then undone). *na: phases marked.
-  auto mark_phases = [&](int l, const PetscInt* ring_of, const PetscInt* cell_of, int ncells, int* na) {
+  // Marks cell c's phases in lane l (creating the slots the batch lacks) and gathers the 7 rows
+  // of the cell and its face neighbours in the same walk; false where the slots overflow (the
+  // lane's marks, its gathered values and the new slots are then undone). *na: phases marked.
+  // Row t of face q: 0 for the cell, then −1 and +1 along each axis (t = 1 + 4d, 3 + 4d).
+  // A phase stored at a row before the row that creates its slot is not positive there: its
+  // value is the new slot's 0, as the lanes take a zero entry (they compute only the listed).
+  double pv_rows[7];
+  static constexpr int row_of[7] = {0, 1, 3, 5, 7, 9, 11};
+  // Zeroes lane l at the gathered rows of the first `ncells` cells (a cell that did not enter
+  // the batch), so that the lane's next cell finds 0 where it stores nothing.
+  auto unwrite = [&](int l, const PetscInt* ring_of, int ncells) {
+    for (int q = 0; q < ncells; ++q) {
+      const SweepWork::Derived& d = w->ring[ring_of[q]];
+      const int* id = w->ids_at(ring_of[q]);
+      const int t = row_of[q];
+      for (int e = 0; e < d.n; ++e) {
+        const int s = slot_of[1 + id[e]];
+        lb.v[t][s][l] = 0.0;
+        if (advect) lb.h[t][s][l] = 0.0;
+      }
+    }
+  };
+  auto mark_gather = [&](int l, const PetscInt* ring_of, const PetscInt* cell_of, int ncells, int* na) {
     const int ns0 = lb.ns;
     auto slot = [&](int phase) {
       int s = slot_of[phase];
@@ -231,28 +251,38 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
       }
       return s;
     };
-    int n = 0;
+    int n = 0, q = 0;
     bool ok = true;
-    for (int q = 0; q < ncells && ok; ++q) {
+    for (; q < ncells && ok; ++q) {
       const SweepWork::Derived& d = w->ring[ring_of[q]];
       const int* id = w->ids_at(ring_of[q]);
       const PetscScalar* uq = u + cell_of[q] * dof;
+      const double* hv = w->h_at(ring_of[q]);
+      const int t = row_of[q];
+      pv_rows[q] = d.phi_v;
       if (d.phi_v > 0) {
         const int s = slot(model::kVapour);
         ok = s < kLaneSlots;
         if (ok) n += lb.listed[s][l] == 0.0, lb.listed[s][l] = 1.0;
       }
       for (int e = 0; e < d.n && ok; ++e) {
-        if (!(uq[e] > 0)) continue;
-        const int s = slot(1 + id[e]);
-        ok = s < kLaneSlots;
-        if (ok) n += lb.listed[s][l] == 0.0, lb.listed[s][l] = 1.0;
+        const double val = uq[e];
+        int s = slot_of[1 + id[e]];
+        if (val > 0) {
+          s = slot(1 + id[e]);
+          ok = s < kLaneSlots;
+          if (!ok) break;
+          n += lb.listed[s][l] == 0.0, lb.listed[s][l] = 1.0;
+        }
+        lb.v[t][s][l] = val;
+        if (advect) lb.h[t][s][l] = hv[e];  // h is read by the advection only
       }
     }
     if (!ok) {
       for (int s = 0; s < ns0; ++s) lb.listed[s][l] = 0.0;
       for (int s = ns0; s < lb.ns; ++s) slot_of[lb.phase[s]] = kLaneSlots;
       lb.ns = ns0;
+      unwrite(l, ring_of, q);
     }
     *na = n;
     return ok;
@@ -264,14 +294,15 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
     const PetscInt cell_of[7] = {c, f.idx[0], f.idx[1], f.idx[2], f.idx[3], f.idx[4], f.idx[5]};
     const PetscInt ring_of[7] = {r0, rn[0], rn[1], rn[2], rn[3], rn[4], rn[5]};
     int l = lb.lanes, na = 0;
-    if (!mark_phases(l, ring_of, cell_of, f.count + 1, &na)) {
+    if (!mark_gather(l, ring_of, cell_of, f.count + 1, &na)) {
       if (lb.lanes == 0) return false;
       flush();
       l = 0;
-      if (!mark_phases(l, ring_of, cell_of, f.count + 1, &na)) return false;
+      if (!mark_gather(l, ring_of, cell_of, f.count + 1, &na)) return false;
     }
-    if (na < 2) {  // not an interface cell: unmark (its new slots stay, empty)
+    if (na < 2) {  // not an interface cell: unmark and unwrite (its new slots stay, empty)
       for (int s = 0; s < lb.ns; ++s) lb.listed[s][l] = 0.0;
+      unwrite(l, ring_of, f.count + 1);
       return false;
     }
     ++w->interface_cells, ++w->lane_cells;
@@ -280,11 +311,12 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
     const SweepWork::Derived& d0 = w->ring[r0];
     lb.mu[l] = d0.mu;
     lb.dc[l] = diffusion ? diffusion_rate(d0, rn, f.count) : 0.0;
-    // Rows 0, ±1 along each axis (and ±2 advecting): t = 1 + 4d + {0, 1, 2, 3}. Every stored
-    // grain of the batch goes to its slot (the others to the discard slot); lane_interface_rates
-    // zeroes the slots this cell does not list.
+    // The vapour's 7 rows, now that its slot is known, then (advecting) the rows ±2 along each
+    // axis: t = 2 + 4d, 4 + 4d. Every stored grain of the batch goes to its slot (the others to
+    // the discard slot); lane_interface_rates zeroes the slots this cell does not list.
     const int svs = slot_of[model::kVapour];
     const int sv = svs < kLaneSlots && lb.listed[svs][l] > 0 ? svs : kLaneSlots;
+    for (int q = 0; q <= f.count; ++q) lb.v[row_of[q]][sv][l] = pv_rows[q];
     auto gather = [&](int t, PetscInt r, PetscInt cc) {
       const SweepWork::Derived& dd = w->ring[r];
       lb.v[t][sv][l] = dd.phi_v;
@@ -295,15 +327,13 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
       if (advect)  // h is read by the advection only
         for (int e = 0; e < dd.n; ++e) lb.h[t][slot_of[1 + id[e]]][l] = hv[e];
     };
-    gather(0, r0, c);
-    for (int d = 0; d < g.dim; ++d) {
-      const PetscInt e = st.stride(d);
-      const bool plane = d == od;
-      auto ring = [&](int off) { return plane ? w->plane_base[w->cur_plane + off] + in_plane : r0 + off * e; };
-      gather(1 + 4 * d, ring(-1), c - e);
-      gather(3 + 4 * d, ring(1), c + e);
-      if (advect) gather(2 + 4 * d, ring(-2), c - 2 * e), gather(4 + 4 * d, ring(2), c + 2 * e);
-    }
+    if (advect)
+      for (int d = 0; d < g.dim; ++d) {
+        const PetscInt e = st.stride(d);
+        const bool plane = d == od;
+        auto ring = [&](int off) { return plane ? w->plane_base[w->cur_plane + off] + in_plane : r0 + off * e; };
+        gather(2 + 4 * d, ring(-2), c - 2 * e), gather(4 + 4 * d, ring(2), c + 2 * e);
+      }
     const int grains = na - (sv < kLaneSlots ? 1 : 0);
     flops += na * (18.0 * f.count + 45.0) + 10.0 + (advect ? 60.0 * grains : 0.0);
     if (lb.lanes == kLanes) flush();
