@@ -73,10 +73,7 @@ void lane_interface_rates(LaneBatch* b, const ModelParams& m, double dx, bool ad
   // A slot a lane does not list is zero there (the gather may have stored a value of the
   // batch's grain that this cell does not list, so the lane matches the scalar list exactly).
   for (int t = 0; t < 13; ++t)
-    for (int s = 0; s < ns; ++s) {
-      b->v[t][s] = sel(in_list[s], b->v[t][s], zero);
-      if (advect) b->h[t][s] = sel(in_list[s], b->h[t][s], zero);
-    }
+    for (int s = 0; s < ns; ++s) b->v[t][s] = sel(in_list[s], b->v[t][s], zero);
   V grad[kLaneSlots], force[kLaneSlots], sup[kLaneSlots];
   for (int s = 0; s < ns; ++s) grad[s] = zero;
   const V* v0 = b->v[0];
@@ -197,6 +194,12 @@ void lane_interface_rates(LaneBatch* b, const ModelParams& m, double dx, bool ad
   if (!advect) return;
   // The grains' advection (listed_advection, advective_rates_supported): each grain's faces in
   // the order of advective_divergence_pair, its φ and h reconstructed on the upwind side.
+  // h of slot s at row t, 0 where φ is not positive (derive_cell's rule).
+  auto h_at = [&](int t, int s) {
+    const V p = b->v[t][s];
+    const V pw = b->s2[t] - p * (b->s1[t] - p);
+    return sel(p > 0, 3 * p * p - 2 * p * p * p + 2 * p * pw, zero);
+  };
   V a_s[kLaneSlots];
   for (int si = g0; si < ns; ++si) {
     const int s = ord[si];
@@ -215,7 +218,7 @@ void lane_interface_rates(LaneBatch* b, const ModelParams& m, double dx, bool ad
           tu = hi, td = lo, tuu = side < 0 ? p1 : p2;
         const double w = side * vf;
         d1 += w * lane_face(b->v[tuu][s], b->v[tu][s], b->v[td][s], lim);
-        d2 += w * lane_face(b->h[tuu][s], b->h[tu][s], b->h[td][s], lim);
+        d2 += w * lane_face(h_at(tuu, s), h_at(tu, s), h_at(td, s), lim);
       }
     }
     a_s[s] = d1 / dx;

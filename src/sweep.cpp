@@ -72,6 +72,8 @@ inline void derive_entries(const Grid& g, const ModelParams& m, const PetscScala
     sgq += v * v;
   }
   d->phi_v = pv;
+  d->s1 = sm.s1;
+  d->s2 = sm.s2;
   d->hs = hs;
   d->mu = model::mu_from_c(m, uc[g.conc()], hs);
   d->mob = model::mobility_from_sums(m, pv, sg, sgq, hs);
@@ -235,7 +237,6 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
       for (int e = 0; e < d.n; ++e) {
         const int s = slot_of[1 + id[e]];
         lb.v[t][s][l] = 0.0;
-        if (advect) lb.h[t][s][l] = 0.0;
       }
     }
   };
@@ -247,7 +248,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
         s = slot_of[phase] = lb.ns++;
         lb.phase[s] = phase;
         lb.listed[s] = LaneV{};
-        for (int t = 0; t < 13; ++t) lb.v[t][s] = LaneV{}, lb.h[t][s] = LaneV{};
+        for (int t = 0; t < 13; ++t) lb.v[t][s] = LaneV{};
       }
       return s;
     };
@@ -257,9 +258,9 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
       const SweepWork::Derived& d = w->ring[ring_of[q]];
       const int* id = w->ids_at(ring_of[q]);
       const PetscScalar* uq = u + cell_of[q] * dof;
-      const double* hv = w->h_at(ring_of[q]);
       const int t = row_of[q];
       pv_rows[q] = d.phi_v;
+      lb.s1[t][l] = d.s1, lb.s2[t][l] = d.s2;
       if (d.phi_v > 0) {
         const int s = slot(model::kVapour);
         ok = s < kLaneSlots;
@@ -275,7 +276,6 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
           n += lb.listed[s][l] == 0.0, lb.listed[s][l] = 1.0;
         }
         lb.v[t][s][l] = val;
-        if (advect) lb.h[t][s][l] = hv[e];  // h is read by the advection only
       }
     }
     if (!ok) {
@@ -320,12 +320,10 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
     auto gather = [&](int t, PetscInt r, PetscInt cc) {
       const SweepWork::Derived& dd = w->ring[r];
       lb.v[t][sv][l] = dd.phi_v;
+      lb.s1[t][l] = dd.s1, lb.s2[t][l] = dd.s2;
       const int* id = w->ids_at(r);
       const PetscScalar* uq = u + cc * dof;
-      const double* hv = w->h_at(r);
       for (int e = 0; e < dd.n; ++e) lb.v[t][slot_of[1 + id[e]]][l] = uq[e];
-      if (advect)  // h is read by the advection only
-        for (int e = 0; e < dd.n; ++e) lb.h[t][slot_of[1 + id[e]]][l] = hv[e];
     };
     if (advect)
       for (int d = 0; d < g.dim; ++d) {

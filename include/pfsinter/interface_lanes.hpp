@@ -43,7 +43,9 @@ struct LaneBatch {
   LaneV listed[kLaneSlots];  // 1 where the lane's cell lists the slot, else 0
   LaneV mu;                  // the cells' μ
   LaneV v[13][kLaneSlots + 1];  // φ (the vapour's φ_V) at the 13 rows; the last slot discards
-  LaneV h[13][kLaneSlots + 1];  // h at the 13 rows (advecting only)
+  // Each row's cell sums s1 = Σφ and s2 = Σ_{a<b} φ_aφ_b over all its phases (advecting only):
+  // the advection's h (model::h_from_sums) of a slot at a row follows from them and its φ.
+  LaneV s1[13], s2[13];
   // In: each cell's μ diffusion rate of c; out: dc/dt, its advective part −Σ_grains (h flux)/Δx
   // subtracted grain by grain as the scalar sweep does. And each listed slot's dφ/dt.
   LaneV dc;

@@ -41,6 +41,7 @@ class SweepWork {
  public:
   struct Derived {
     double phi_v = 0, mu = 0, mob = 0, hs = 0;
+    double s1 = 0, s2 = 0;  // Σφ and Σ_{a<b} φ_aφ_b over the cell's phases (model::Sums)
     int n = 0;              // entries in use (their ids: ids[ring slot * nmax + k])
     // What the sweep's shortcuts compare (sweep_fill_plane sets it): kVapourOnly (no entry),
     // the id of the one grain a cell stores alone without vapour, or kMixed.

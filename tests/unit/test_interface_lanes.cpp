@@ -18,6 +18,7 @@ namespace {
 struct LaneCase {
   std::vector<int> list;                // ascending phases (vapour 0 first when listed)
   std::vector<std::vector<double>> v, h;  // [row][list position]
+  std::vector<double> s1, s2;             // [row]: the row cell's sums, h follows from them
   double mu = 0, dc = 0;
 };
 
@@ -67,7 +68,7 @@ void scalar_rates(const LaneCase& c, int dim, const ModelParams& m, double dx, b
 // Random interface cells: 1-4 of 9 grains, the vapour in half of them; per row a value for each
 // listed phase, a fifth of them 0, and one grain in four a trace below -ghost_support in all
 // rows (the support rule holds it).
-LaneCase random_cell(std::mt19937& rng) {
+LaneCase random_cell(std::mt19937& rng, std::mt19937& rng_sums) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   LaneCase c;
   if (u(rng) < 0.5) c.list.push_back(0);
@@ -81,21 +82,33 @@ LaneCase random_cell(std::mt19937& rng) {
   for (int a = 0; a < na; ++a) trace[a] = c.list[a] != 0 && u(rng) < 0.25;
   c.v.assign(13, std::vector<double>(na));
   c.h.assign(13, std::vector<double>(na));
-  for (int t = 0; t < 13; ++t)
+  c.s1.assign(13, 0.0);
+  c.s2.assign(13, 0.0);
+  for (int t = 0; t < 13; ++t) {
     for (int a = 0; a < na; ++a) {
       double x = u(rng) < 0.2 ? 0.0 : u(rng);
       if (trace[a]) x *= 1e-4;
       if (t == 0 && x == 0) x = trace[a] ? 3e-5 : 0.3;  // listed: positive at the cell
       c.v[t][a] = x;
-      c.h[t][a] = x * x * (3 - 2 * x);
     }
+    // The row cell's sums over its listed values and one phase the cell does not list; h as
+    // derive_cell takes it (0 where φ is not positive).
+    const double extra = 0.3 * u(rng_sums);
+    double sq = extra * extra;
+    model::Sums s;
+    s.s1 = extra;
+    for (int a = 0; a < na; ++a) s.s1 += c.v[t][a], sq += c.v[t][a] * c.v[t][a];
+    s.s2 = 0.5 * (s.s1 * s.s1 - sq);
+    c.s1[t] = s.s1, c.s2[t] = s.s2;
+    for (int a = 0; a < na; ++a) c.h[t][a] = c.v[t][a] > 0 ? model::h_from_sums(s, c.v[t][a]) : 0.0;
+  }
   c.mu = 0.5 * (u(rng) - 0.5);
   c.dc = u(rng) - 0.5;
   return c;
 }
 
 void check_batches(int dim, bool advect, Limiter lim, unsigned seed) {
-  std::mt19937 rng(seed);
+  std::mt19937 rng(seed), rng_sums(seed + 1000);  // the sums' own stream: the cells as before
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   ModelParams m;
   m.eps = 4 * m.dx;
@@ -111,7 +124,7 @@ void check_batches(int dim, bool advect, Limiter lim, unsigned seed) {
     std::fill(slot_of, slot_of + 10, -1);
     const int lanes = 1 + batch % kLanes;
     std::vector<LaneCase> cells;
-    for (int l = 0; l < lanes; ++l) cells.push_back(random_cell(rng));
+    for (int l = 0; l < lanes; ++l) cells.push_back(random_cell(rng, rng_sums));
     // Slots in the order the cells name them (not ascending: lane_sort_slots orders them).
     for (int l = lanes - 1; l >= 0; --l)
       for (int p : cells[l].list)
@@ -121,15 +134,16 @@ void check_batches(int dim, bool advect, Limiter lim, unsigned seed) {
     for (int s = 0; s < b.ns; ++s) {
       b.listed[s] = LaneV{};
       for (int t = 0; t < 13; ++t)
-        for (int x = 0; x < kLanes; ++x) b.v[t][s][x] = 0.7 + 0.1 * x, b.h[t][s][x] = 0.4;
+        for (int x = 0; x < kLanes; ++x) b.v[t][s][x] = 0.7 + 0.1 * x;
     }
     for (int l = 0; l < lanes; ++l) {
       const LaneCase& c = cells[l];
       for (size_t a = 0; a < c.list.size(); ++a) {
         const int s = slot_of[c.list[a]];
         b.listed[s][l] = 1.0;
-        for (int t = 0; t < 13; ++t) b.v[t][s][l] = c.v[t][a], b.h[t][s][l] = c.h[t][a];
+        for (int t = 0; t < 13; ++t) b.v[t][s][l] = c.v[t][a];
       }
+      for (int t = 0; t < 13; ++t) b.s1[t][l] = c.s1[t], b.s2[t][l] = c.s2[t];
       b.mu[l] = c.mu;
       b.dc[l] = c.dc;
     }
