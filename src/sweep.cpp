@@ -25,7 +25,6 @@ void SweepWork::resize(const Grid& g, const Box& b, PetscInt rows) {
   if (ring.size() < n) ring.assign(n, Derived{});
   nmax = g.nmax;
   if (ids.size() < n * nmax) ids.assign(n * nmax, 0);
-  if (hv.size() < n * nmax) hv.assign(n * nmax, 0.0);
   plane_base.resize(b.gm[outer]);
   for (PetscInt p = 0; p < b.gm[outer]; ++p) plane_base[p] = (p % planes) * plane_size;
 }
@@ -113,8 +112,7 @@ void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const P
   const PetscInt base = w->plane_base[p - b.gs[w->outer]];
   for (PetscInt off = 0; off < ps; ++off)
     fill_one(g, m, u + (first + off) * dof, &w->ring[base + off],
-             &w->ids[static_cast<size_t>(base + off) * w->nmax],
-             &w->hv[static_cast<size_t>(base + off) * w->nmax]);
+             &w->ids[static_cast<size_t>(base + off) * w->nmax], nullptr);
 }
 
 namespace {
@@ -479,12 +477,14 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
               }
               double* qh = &tab_h[static_cast<size_t>(t) * n];
               for (int a = 0; a < na; ++a) qh[a] = 0.0;
-              const double* hv = w->h_at(r);
+              // h from the row cell's sums, 0 where φ is not positive (derive_cell's rule).
+              model::Sums sm;
+              sm.s1 = dd.s1, sm.s2 = dd.s2;
               for (int e = 0; e < dd.n; ++e) {
                 const int a = pos_of[id[e]];
                 if (a < 0) continue;
                 qv[a] = uq[e];
-                qh[a] = hv[e];
+                qh[a] = uq[e] > 0 ? model::h_from_sums(sm, uq[e]) : 0.0;
               }
             };
             row(0);

@@ -58,24 +58,12 @@ class SweepWork {
   std::vector<int> ids;  // the decoded ids of every ring cell: decoded once per fill, not per read
   int nmax = 1;
   const int* ids_at(PetscInt r) const { return &ids[static_cast<size_t>(r) * nmax]; }
-  // h of the entries in use of every ring cell (0 where the value is not positive): what the
-  // advection reads at 13 cells per interface cell, computed once per fill.
-  std::vector<double> hv;
-  const double* h_at(PetscInt r) const { return &hv[static_cast<size_t>(r) * nmax]; }
   // Grain `grain`'s value at ghosted cell c (its state uc), 0 where not stored.
   double value(PetscInt c, const PetscScalar* uc, int grain) const {
     const PetscInt r = ring_index(c);
     const int* id = ids_at(r);
     for (int k = 0, n = ring[r].n; k < n; ++k)
       if (id[k] == grain) return uc[k];
-    return 0.0;
-  }
-  // Grain `grain`'s h at ghosted cell c as the fill computed it, 0 where not stored.
-  double h(PetscInt c, int grain) const {
-    const PetscInt r = ring_index(c);
-    const int* id = ids_at(r);
-    for (int k = 0, n = ring[r].n; k < n; ++k)
-      if (id[k] == grain) return hv[static_cast<size_t>(r) * nmax + k];
     return 0.0;
   }
   // The ring slot of ghosted cell c within the stencil width of the plane being visited and of
