@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "pfsinter/model.hpp"
+
 namespace pfs {
 
 namespace {
@@ -197,8 +199,7 @@ void lane_interface_rates(LaneBatch* b, const ModelParams& m, double dx, bool ad
   // h of slot s at row t, 0 where φ is not positive (derive_cell's rule).
   auto h_at = [&](int t, int s) {
     const V p = b->v[t][s];
-    const V pw = b->s2[t] - p * (b->s1[t] - p);
-    return sel(p > 0, 3 * p * p - 2 * p * p * p + 2 * p * pw, zero);
+    return sel(p > 0, model::h_of_sums(b->s1[t], b->s2[t], p), zero);
   };
   V a_s[kLaneSlots];
   for (int si = g0; si < ns; ++si) {

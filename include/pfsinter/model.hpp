@@ -46,10 +46,13 @@ inline Sums sums(const double* phi, int n) {
 // P_a = Σ_{b<c; b,c≠a} φ_bφ_c (independent of φ_a).
 inline double pairs_without(const Sums& s, double pa) { return s.s2 - pa * (s.s1 - pa); }
 
-// Interpolation h_a = 3φ_a² − 2φ_a³ + 2φ_a P_a (Σ_a h_a = 1 on the simplex), from the sums.
-inline double h_from_sums(const Sums& s, double p) {
-  return 3 * p * p - 2 * p * p * p + 2 * p * pairs_without(s, p);
+// Interpolation h_a = 3φ_a² − 2φ_a³ + 2φ_a P_a (Σ_a h_a = 1 on the simplex), from the sums s1,
+// s2; T is double or a vector of lanes (interface_lanes.cpp), the same expression for both.
+template <class T>
+inline T h_of_sums(T s1, T s2, T p) {
+  return 3 * p * p - 2 * p * p * p + 2 * p * (s2 - p * (s1 - p));
 }
+inline double h_from_sums(const Sums& s, double p) { return h_of_sums(s.s1, s.s2, p); }
 inline double h(const double* phi, int n, int a) { return h_from_sums(sums(phi, n), phi[a]); }
 // ∂h_a/∂φ_g.
 inline double dh(const double* phi, int n, int a, int g) {
