@@ -43,14 +43,18 @@ inline Sums sums(const double* phi, int n) {
   s.s2 = 0.5 * (s.s1 * s.s1 - sq);
   return s;
 }
-// P_a = Σ_{b<c; b,c≠a} φ_bφ_c (independent of φ_a).
-inline double pairs_without(const Sums& s, double pa) { return s.s2 - pa * (s.s1 - pa); }
+// P_a = Σ_{b<c; b,c≠a} φ_bφ_c (independent of φ_a), from the sums s1, s2; T is double or a
+// vector of lanes (interface_lanes.cpp), the same expression for both.
+template <class T>
+inline T pairs_without(T s1, T s2, T pa) {
+  return s2 - pa * (s1 - pa);
+}
+inline double pairs_without(const Sums& s, double pa) { return pairs_without(s.s1, s.s2, pa); }
 
-// Interpolation h_a = 3φ_a² − 2φ_a³ + 2φ_a P_a (Σ_a h_a = 1 on the simplex), from the sums s1,
-// s2; T is double or a vector of lanes (interface_lanes.cpp), the same expression for both.
+// Interpolation h_a = 3φ_a² − 2φ_a³ + 2φ_a P_a (Σ_a h_a = 1 on the simplex), from the sums.
 template <class T>
 inline T h_of_sums(T s1, T s2, T p) {
-  return 3 * p * p - 2 * p * p * p + 2 * p * (s2 - p * (s1 - p));
+  return 3 * p * p - 2 * p * p * p + 2 * p * pairs_without(s1, s2, p);
 }
 inline double h_from_sums(const Sums& s, double p) { return h_of_sums(s.s1, s.s2, p); }
 inline double h(const double* phi, int n, int a) { return h_from_sums(sums(phi, n), phi[a]); }
