@@ -46,6 +46,7 @@ void ListedFaces::resize(int n) {
   w.resize(faces);
   uu.resize(2 * faces), u.resize(2 * faces), d.resize(2 * faces), f.resize(2 * faces);
   first.resize(static_cast<size_t>(n) + 1);
+  owner.resize(faces);
 }
 
 void listed_advection(const Grid& g, const PetscInt ijk[3], const double* tab_v, const double* tab_h,
@@ -93,6 +94,42 @@ void listed_advection(const Grid& g, const PetscInt ijk[3], const double* tab_v,
     }
     sum_v[a] = d1;
     sum_h[a] = d2;
+  }
+}
+
+void listed_advection_unit(const Grid& g, const PetscInt ijk[3], const double* tab_v, const double* tab_h,
+                           int stride, int n, Limiter l, ListedFaces* s, double* Fv, double* Fh) {
+  // listed_advection's faces with v_d = +1 (σ = 0) and −1 (σ = 1): the same upwind cells.
+  int ni = 0;
+  for (int a = 0; a < n; ++a)
+    for (int d = 0; d < g.dim; ++d) {
+      const int m1 = 1 + 4 * d, m2 = m1 + 1, p1 = m1 + 2, p2 = m1 + 3;
+      for (int sg = 0; sg < 2; ++sg)
+        for (int side = -1; side <= 1; side += 2) {
+          const PetscInt nb_index = ijk[d] + side;
+          if (nb_index < 0 || nb_index >= g.N[d]) continue;
+          const int lo = side < 0 ? m1 : 0, hi = side < 0 ? 0 : p1;
+          const PetscInt lo_idx = side < 0 ? ijk[d] - 1 : ijk[d];
+          int tu, tuu, td;
+          if (sg == 0) {
+            tu = lo, td = hi, tuu = lo_idx - 1 >= 0 ? (side < 0 ? m2 : m1) : lo;
+          } else {
+            tu = hi, td = lo, tuu = lo_idx + 2 < g.N[d] ? (side < 0 ? p1 : p2) : hi;
+          }
+          const size_t su = static_cast<size_t>(tu) * stride + a, suu = static_cast<size_t>(tuu) * stride + a,
+                       sd = static_cast<size_t>(td) * stride + a;
+          s->w[ni] = side;
+          s->owner[ni] = 6 * a + 2 * d + sg;
+          s->uu[2 * ni] = tab_v[suu], s->u[2 * ni] = tab_v[su], s->d[2 * ni] = tab_v[sd];
+          s->uu[2 * ni + 1] = tab_h[suu], s->u[2 * ni + 1] = tab_h[su], s->d[2 * ni + 1] = tab_h[sd];
+          ++ni;
+        }
+    }
+  face_values(s->uu.data(), s->u.data(), s->d.data(), 2 * ni, l, s->f.data());
+  for (int q = 0; q < 6 * n; ++q) Fv[q] = 0.0, Fh[q] = 0.0;
+  for (int t = 0; t < ni; ++t) {
+    Fv[s->owner[t]] += s->w[t] * s->f[2 * t];
+    Fh[s->owner[t]] += s->w[t] * s->f[2 * t + 1];
   }
 }
 

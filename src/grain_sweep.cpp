@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <unordered_map>
 
 #include "pfsinter/allgather.hpp"
@@ -28,16 +29,78 @@ struct PairTable {
   std::unordered_map<unsigned long long, size_t> index;
   std::vector<std::pair<PetscInt, PetscInt>> keys;
   std::vector<PairSum> sums;
-  PairSum& at(PetscInt a, PetscInt b) {
+  size_t index_of(PetscInt a, PetscInt b) {
     const unsigned long long k = (static_cast<unsigned long long>(a) << 32) | static_cast<unsigned>(b);
     auto it = index.find(k);
-    if (it != index.end()) return sums[it->second];
+    if (it != index.end()) return it->second;
     index.emplace(k, sums.size());
     keys.emplace_back(a, b);
     sums.emplace_back();
-    return sums.back();
+    return sums.size() - 1;
+  }
+  PairSum& at(PetscInt a, PetscInt b) { return sums[index_of(a, b)]; }
+};
+
+// Each boundary's response terms (PairTable index), its grains in order of first appearance:
+// a handful per boundary, so a linear search.
+struct TermTable {
+  std::vector<std::vector<ResponseTerm>> of;
+  ResponseTerm& at(size_t pair, PetscInt grain) {
+    if (pair >= of.size()) of.resize(pair + 1);
+    std::vector<ResponseTerm>& v = of[pair];
+    for (ResponseTerm& t : v)
+      if (t.grain == grain) return t;
+    v.emplace_back();
+    v.back().grain = grain;
+    return v.back();
   }
 };
+constexpr int kTermPacked = 9;  // a, b, grain, k[6]
+
+// All ranks' response terms summed in rank order, per contact of `contacts` (sorted by (a, b))
+// in ascending grain order.
+PetscErrorCode reduce_terms(MPI_Comm comm, const PairTable& pairs, const TermTable& terms,
+                            const std::vector<Contact>& contacts, GrainSweepSums* out) {
+  PetscFunctionBeginUser;
+  std::vector<double> mine;
+  for (size_t q = 0; q < pairs.keys.size() && q < terms.of.size(); ++q)
+    for (const ResponseTerm& t : terms.of[q]) {
+      const double rec[kTermPacked] = {double(pairs.keys[q].first), double(pairs.keys[q].second), double(t.grain),
+                                       t.k[0], t.k[1], t.k[2], t.k[3], t.k[4], t.k[5]};
+      mine.insert(mine.end(), rec, rec + kTermPacked);
+    }
+  std::vector<double> all;
+  PetscCall(allgather_concat(comm, mine, MPI_DOUBLE, &all));
+  // Sorted by (a, b, grain), stably: equal keys stay in rank order, so the sums are the same on
+  // every rank.
+  const size_t nrec = all.size() / kTermPacked;
+  std::vector<size_t> order(nrec);
+  for (size_t r = 0; r < nrec; ++r) order[r] = r;
+  auto key = [&](size_t r) {
+    const double* x = &all[r * kTermPacked];
+    return std::make_tuple(static_cast<PetscInt>(x[0]), static_cast<PetscInt>(x[1]), static_cast<PetscInt>(x[2]));
+  };
+  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) { return key(x) < key(y); });
+  out->response_first.assign(1, 0);
+  out->response_terms.clear();
+  size_t r = 0;
+  for (const Contact& c : contacts) {
+    for (; r < nrec && std::make_pair(std::get<0>(key(order[r])), std::get<1>(key(order[r]))) ==
+                           std::make_pair(c.a, c.b);
+         ++r) {
+      const double* x = &all[order[r] * kTermPacked];
+      const PetscInt grain = static_cast<PetscInt>(x[2]);
+      if (out->response_terms.size() == out->response_first.back() || out->response_terms.back().grain != grain) {
+        out->response_terms.emplace_back();
+        out->response_terms.back().grain = grain;
+      }
+      for (int j = 0; j < 6; ++j) out->response_terms.back().k[j] += x[3 + j];
+    }
+    out->response_first.push_back(out->response_terms.size());
+  }
+  PetscCheck(r == nrec, comm, PETSC_ERR_PLIB, "GB response: terms of a boundary without a contact");
+  PetscFunctionReturn(0);
+}
 
 // All ranks' partial sums, summed in rank order, sorted by (a, b).
 PetscErrorCode reduce(MPI_Comm comm, const PairTable& local,
@@ -135,6 +198,97 @@ void gb_pairs(const CellPhases& ph, double phi_v, const GbParams& gbp, Visit&& v
     }
 }
 
+// The response per unit velocity of one GB cell: χ ∂μ/∂t from the advection alone is
+// (1/Δx) Σ_q (−H_q + G_q F_q) over the active grains q (a positive value at the cell or a face
+// neighbour), F_q and H_q the advective sums of φ_q and h_q (listed_advection), with
+// G_q = ∂h_S/∂φ_q − ∂h_S/∂φ_V less, where none of the 7 cells holds vapour, its mean over the
+// active grains: ∂φ_q/∂t = −F_q/Δx, with that mean removed where there is no vapour, and the
+// derived vapour takes −Σ of them. Each F_q = Σ_d v_d Fv[6q + 2d + σ(v_d)] (and H_q alike), so
+// K[6q + 2d + σ] = (−Fh + G_q Fv)/Δx is the cell's rate per unit velocity of grain q along d.
+class CellResponse {
+ public:
+  static constexpr int kActive = 7 * kMaxPhases;
+  int na = 0;
+  int active[kActive];
+  double K[6 * kActive];
+
+  explicit CellResponse(size_t n_grains) : pos_(n_grains, -1), tab_v_(13 * kActive), tab_h_(13 * kActive) {
+    faces_.resize(2 * kActive);
+  }
+  // Cell c (ijk) of the sweep's visit: its ring and the ghosted state u; phi_v its vapour.
+  void compute(const Grid& g, const Stencil& st, const SweepWork& w, const PetscScalar* u, const PetscInt ijk[3],
+               PetscInt c, double phi_v, Limiter lim) {
+    const int dof = g.dof();
+    // Row t's ghosted cell (the sweep's layout: the cell, then 1 + 4d + {0, 1, 2, 3} for −1, −2,
+    // +1, +2 along d), −1 outside the domain.
+    PetscInt row[13];
+    row[0] = c;
+    for (int t = 1; t < 13; ++t) row[t] = -1;
+    const int off[4] = {-1, -2, 1, 2};
+    for (int d = 0; d < g.dim; ++d)
+      for (int o = 0; o < 4; ++o)
+        if (ijk[d] + off[o] >= 0 && ijk[d] + off[o] < g.N[d]) row[1 + 4 * d + o] = c + off[o] * st.stride(d);
+    // The active grains, each once (pos marks it), then ascending ids: a handful.
+    bool vapour = phi_v > 0;
+    na = 0;
+    auto add_positive = [&](PetscInt cc) {
+      const PetscInt r = w.ring_index(cc);
+      const int* id = w.ids_at(r);
+      const PetscScalar* uc = u + cc * dof;
+      for (int e = 0; e < w.ring[r].n; ++e)
+        if (uc[e] > 0 && pos_[static_cast<size_t>(id[e])] < 0) pos_[static_cast<size_t>(id[e])] = 0, active[na++] = id[e];
+    };
+    add_positive(c);
+    for (int d = 0; d < g.dim; ++d)
+      for (const int t : {1 + 4 * d, 3 + 4 * d})
+        if (row[t] >= 0) {
+          vapour = vapour || w.at(row[t]).phi_v > 0;
+          add_positive(row[t]);
+        }
+    for (int x = 1; x < na; ++x)
+      for (int y = x; y > 0 && active[y - 1] > active[y]; --y) std::swap(active[y - 1], active[y]);
+    for (int q = 0; q < na; ++q) pos_[static_cast<size_t>(active[q])] = q;
+    // Their φ and h at the 13 rows (h from the row's sums, as the ring's fill derives it).
+    for (int t = 0; t < 13; ++t) {
+      if (row[t] < 0) continue;
+      double* qv = &tab_v_[static_cast<size_t>(t) * na];
+      double* qh = &tab_h_[static_cast<size_t>(t) * na];
+      for (int a = 0; a < na; ++a) qv[a] = 0.0, qh[a] = 0.0;
+      const PetscInt r = w.ring_index(row[t]);
+      const SweepWork::Derived& dr = w.ring[r];
+      const int* id = w.ids_at(r);
+      const PetscScalar* uc = u + row[t] * dof;
+      for (int e = 0; e < dr.n; ++e) {
+        const int a = pos_[static_cast<size_t>(id[e])];
+        if (a < 0) continue;
+        qv[a] = uc[e];
+        qh[a] = uc[e] > 0 ? model::h_of_sums(dr.s1, dr.s2, uc[e]) : 0.0;
+      }
+    }
+    for (int q = 0; q < na; ++q) pos_[static_cast<size_t>(active[q])] = -1;
+    listed_advection_unit(g, ijk, tab_v_.data(), tab_h_.data(), na, na, lim, &faces_, Fv_, Fh_);
+    // ∂h_S/∂φ at the cell over the vapour and the active grains (row 0).
+    double pc[1 + kActive], D[1 + kActive];
+    pc[0] = phi_v;
+    for (int q = 0; q < na; ++q) pc[1 + q] = tab_v_[static_cast<size_t>(q)];
+    model::dh_solid_all(pc, na + 1, D);
+    double mean = 0;
+    for (int q = 0; q < na; ++q) mean += D[1 + q] - D[0];
+    mean = vapour ? 0.0 : mean / na;
+    const double inv_dx = 1.0 / g.dx;
+    for (int q = 0; q < na; ++q) {
+      const double G = D[1 + q] - D[0] - mean;
+      for (int j = 0; j < 6; ++j) K[6 * q + j] = (G * Fv_[6 * q + j] - Fh_[6 * q + j]) * inv_dx;
+    }
+  }
+
+ private:
+  std::vector<int> pos_;  // grain id → active index, −1 elsewhere
+  std::vector<double> tab_v_, tab_h_;
+  ListedFaces faces_;
+  double Fv_[6 * kActive], Fh_[6 * kActive];
+};
+
 }  // namespace
 
 PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepWork* w,
@@ -150,8 +304,11 @@ PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
   out->surface.assign(spec.surface ? 2 * N + 2 : 0, 0.0);
   out->advmu.assign(spec.advmu ? 6 * N : 0, 0.0);
   out->moments.assign(spec.moments ? 4 * N : 0, 0.0);
-  out->gb_cells.clear();
   PairTable pairs;
+  TermTable terms;
+  const bool response = spec.gb && spec.response;
+  CellResponse cr(response ? N : 0);
+  const Stencil st(g, b);
   CellPhases ph;
   PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
     const SweepWork::Derived& dc = w->at(c);
@@ -180,12 +337,20 @@ PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
         out->surface[2 * N] += sw * dc.mu;
         out->surface[2 * N + 1] += sw;
       }
-    if (spec.gb)
+    if (spec.gb) {
+      bool response_known = false;
       gb_pairs(ph, dc.phi_v, spec.gbp, [&](int ga, int gb, double wgt) {
-        if (out->gb_cells.empty() || out->gb_cells.back() != c) out->gb_cells.push_back(c);
+        const size_t pi = pairs.index_of(ga, gb);
+        if (response) {
+          if (!response_known) cr.compute(g, st, *w, u, ijk, c, dc.phi_v, spec.limiter), response_known = true;
+          for (int q = 0; q < cr.na; ++q) {
+            ResponseTerm& t = terms.at(pi, cr.active[q]);
+            for (int j = 0; j < 6; ++j) t.k[j] += wgt * dv * cr.K[6 * q + j];
+          }
+        }
         const Vec3 gr = grad_difference(g, b, *w, u, ijk, ga, gb);
         const double len = std::sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]);
-        PairSum& ps = pairs.at(ga, gb);
+        PairSum& ps = pairs.sums[pi];
         ps.V += wgt * dv;
         ps.S += wgt * dc.mu * dv;
         if (len == 0.0) return;  // no direction here: counts in V only
@@ -195,6 +360,7 @@ PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
           ps.nb[d] += wgt * n * dv;
         }
       });
+    }
     if (spec.advmu && dc.phi_v <= spec.gbp.vapour_max)
       // Pairs of the grains present at the cell with φ_1φ_2 ≥ g_T (advmu_velocities).
       for (int p = 0; p < ph.n; ++p)
@@ -227,156 +393,27 @@ PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
       out->contacts.push_back(c);
     }
   }
+  out->response_first.clear();
+  out->response_terms.clear();
+  if (response) PetscCall(reduce_terms(comm, pairs, terms, out->contacts, out));
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode gb_response(const Grid& g, const ModelParams& m, Vec Uloc, const AdvectionField& adv,
-                           const GbParams& gbp, const std::vector<Contact>& contacts,
-                           const std::vector<PetscInt>& gb_cells, std::vector<double>* mean) {
+PetscErrorCode gb_response(const GrainSweepSums& sums, const AdvectionField& adv, std::vector<double>* mean) {
   PetscFunctionBeginUser;
-  Box b;
-  PetscCall(grid_box(g, &b));
-  const Stencil st(g, b);
-  const PetscScalar* u;
-  PetscCall(VecGetArrayRead(Uloc, &u));
-  const int dof = g.dof();
-  const double dv = g.cell_volume();
-  // The 13 cells of the upwind stencil (row t: the cell, then 1 + 4d + {0, 1, 2, 3} for −1,
-  // −2, +1, +2 along d, the sweep's layout), each decoded as the ring's fill does.
-  struct Decoded {
-    SweepWork::Derived d;
-    int id[kMaxPhases];
-    double h[kMaxPhases];
-    const PetscScalar* u = nullptr;  // nullptr: outside the domain
-  };
-  // row[t] points into pool; the x rows of a GB cell right after the one before (along x) are
-  // that cell's rows shifted by one, so only its +2 cell is decoded anew.
-  Decoded pool[13];
-  Decoded* row[13];
-  for (int t = 0; t < 13; ++t) row[t] = &pool[t];
-  PetscInt prev_c = -1;
-  const int row_of[5] = {1, 0, 0, 2, 3};  // offset −2, −1, (0), +1, +2 along d → t − 1 − 4d
-  // The active grains: those of the cell and its (up to 6) face neighbours.
-  constexpr int kActive = 7 * kMaxPhases;
-  int active[kActive];
-  double pc[1 + kActive], dphi[1 + kActive], sum_v[kActive], sum_h[kActive];
-  const double* vel[kActive];
-  ListedFaces faces;
-  faces.resize(kActive);
-  // Their φ and h at the 13 rows, gathered once per cell: the face reconstructions
-  // (listed_advection, the sweep's) then read rows, not each cell's ids.
-  std::vector<double> tab_v(13 * static_cast<size_t>(kActive)), tab_h(tab_v.size());
-  std::vector<int> pos(adv.velocity.size(), -1);  // grain id → active index, −1 elsewhere
-  PairTable pairs;
-  CellPhases ph;
-  for (const PetscInt c : gb_cells) {
-    const PetscInt ijk[3] = {b.gs[0] + c % b.gm[0], b.gs[1] + (c / b.gm[0]) % b.gm[1],
-                             g.dim == 3 ? b.gs[2] + c / (b.gm[0] * b.gm[1]) : 0};
-    auto decode = [&](int t, PetscInt cc) {
-      row[t]->u = u + cc * dof;
-      fill_cell(g, m, row[t]->u, &row[t]->d, row[t]->id, row[t]->h);
-    };
-    // The same ghosted row, one cell on (c − 1 owned, so not the wrap to the next row).
-    const bool next_along_x = c == prev_c + 1 && ijk[0] > b.xs[0];
-    prev_c = c;
-    if (next_along_x) {  // −2 ← −1 ← 0 ← +1 ← +2 (rows 2, 1, 0, 3, 4); the old −2 takes the new +2
-      Decoded* freed = row[2];
-      row[2] = row[1], row[1] = row[0], row[0] = row[3], row[3] = row[4], row[4] = freed;
-      row[4]->u = nullptr;
-      if (ijk[0] + 2 < g.N[0]) decode(4, c + 2);
-    } else {
-      for (int t = 0; t < 5; ++t) row[t]->u = nullptr;
-      decode(0, c);
-      for (int o = -2; o <= 2; ++o)
-        if (o != 0 && ijk[0] + o >= 0 && ijk[0] + o < g.N[0]) decode(1 + row_of[o + 2], c + o);
+  const size_t n = sums.contacts.size();
+  PetscCheck(sums.response_first.size() == n + 1, PETSC_COMM_SELF, PETSC_ERR_PLIB,
+             "GB response: the grain sweep did not collect the response terms");
+  mean->assign(n, 0.0);
+  for (size_t q = 0; q < n; ++q) {
+    double S = 0;
+    for (size_t r = sums.response_first[q]; r < sums.response_first[q + 1]; ++r) {
+      const ResponseTerm& t = sums.response_terms[r];
+      const double* v = adv.v(static_cast<int>(t.grain));
+      for (int d = 0; d < 3; ++d)
+        if (v[d] != 0.0) S += v[d] * t.k[2 * d + (v[d] > 0 ? 0 : 1)];
     }
-    for (int t = 5; t < 13; ++t) row[t]->u = nullptr;
-    for (int d = 1; d < g.dim; ++d)
-      for (int o = -2; o <= 2; ++o)
-        if (o != 0 && ijk[d] + o >= 0 && ijk[d] + o < g.N[d]) decode(1 + 4 * d + row_of[o + 2], c + o * st.stride(d));
-    const Decoded& r0 = *row[0];
-    ph.n = 0;
-    for (int e = 0; e < r0.d.n; ++e)
-      if (r0.u[e] > 0) ph.id[ph.n] = r0.id[e], ph.v[ph.n++] = r0.u[e];
-    bool rate_known = false;
-    double rate = 0;
-    gb_pairs(ph, r0.d.phi_v, gbp, [&](int ga, int gb, double wgt) {
-      if (!rate_known) {
-        // χ ∂μ/∂t of the advection alone: each active grain's −A_g outside λ, the derived
-        // vapour −ΣA_g where active, else the grains' mean removed; the solid with
-        // J = Σ h_g v_g (tests/unit/reference_mu_rate.hpp writes the same cell by cell).
-        // Active: the phases with a positive value at the cell or a face neighbour (rows
-        // 1 + 4d and 3 + 4d).
-        bool vapour = r0.d.phi_v > 0;
-        // Each grain once (pos marks it, as the sweep's list does), then ascending ids: a
-        // handful, so an insertion sort.
-        int na = 0;
-        auto add_positive = [&](const Decoded& q) {
-          for (int e = 0; e < q.d.n; ++e)
-            if (q.u[e] > 0 && pos[static_cast<size_t>(q.id[e])] < 0)
-              pos[static_cast<size_t>(q.id[e])] = 0, active[na++] = q.id[e];
-        };
-        add_positive(r0);
-        for (int d = 0; d < g.dim; ++d)
-          for (const int t : {1 + 4 * d, 3 + 4 * d})
-            if (row[t]->u) {
-              vapour = vapour || row[t]->d.phi_v > 0;
-              add_positive(*row[t]);
-            }
-        for (int x = 1; x < na; ++x)
-          for (int y = x; y > 0 && active[y - 1] > active[y]; --y) std::swap(active[y - 1], active[y]);
-        for (int q = 0; q < na; ++q) pos[static_cast<size_t>(active[q])] = q;
-        for (int t = 0; t < 13; ++t) {
-          if (!row[t]->u) continue;
-          double* qv = &tab_v[static_cast<size_t>(t) * na];
-          double* qh = &tab_h[static_cast<size_t>(t) * na];
-          for (int a = 0; a < na; ++a) qv[a] = 0.0, qh[a] = 0.0;
-          for (int e = 0; e < row[t]->d.n; ++e) {
-            const int a = pos[static_cast<size_t>(row[t]->id[e])];
-            if (a >= 0) qv[a] = row[t]->u[e], qh[a] = row[t]->h[e];
-          }
-        }
-        for (int q = 0; q < na; ++q) vel[q] = adv.v(active[q]);
-        listed_advection(g, ijk, tab_v.data(), tab_h.data(), na, na, vel, adv.limiter, &faces, sum_v, sum_h);
-        int nc = 1;
-        double dcs = 0, mn = 0;
-        pc[0] = r0.d.phi_v;
-        dphi[0] = 0;
-        for (int q = 0; q < na; ++q) {
-          pc[nc] = tab_v[static_cast<size_t>(q)];  // row 0: the cell
-          dphi[nc] = -(sum_v[q] / g.dx);
-          mn += dphi[nc];
-          dcs -= sum_h[q] / g.dx;
-          ++nc;
-        }
-        for (int q = 0; q < na; ++q) pos[static_cast<size_t>(active[q])] = -1;
-        if (na + (vapour ? 1 : 0) >= 2) {
-          mn = (!vapour && nc > 1) ? mn / (nc - 1) : 0.0;
-          for (int a = 1; a < nc; ++a) {
-            dphi[a] -= mn;
-            dphi[0] -= dphi[a];  // the vapour, derived
-          }
-          double dhs = 0;
-          for (int a = 0; a < nc; ++a) dhs += model::dh_solid(pc, nc, a) * dphi[a];
-          rate = dcs - dhs;
-        }
-        rate_known = true;
-      }
-      PairSum& ps = pairs.at(ga, gb);
-      ps.V += wgt * dv;
-      ps.S += wgt * rate * dv;
-    });
-  }
-  PetscCall(VecRestoreArrayRead(Uloc, &u));
-  std::vector<std::pair<std::pair<PetscInt, PetscInt>, PairSum>> total;
-  PetscCall(reduce(PetscObjectComm((PetscObject)g.da), pairs, &total));
-  PetscCheck(total.size() == contacts.size(), PetscObjectComm((PetscObject)g.da), PETSC_ERR_PLIB,
-             "GB response: contact sets differ");
-  mean->assign(contacts.size(), 0.0);
-  for (size_t q = 0; q < total.size(); ++q) {
-    PetscCheck(total[q].first.first == contacts[q].a && total[q].first.second == contacts[q].b,
-               PetscObjectComm((PetscObject)g.da), PETSC_ERR_PLIB, "GB response: contact sets differ");
-    (*mean)[q] = total[q].second.S / total[q].second.V;
+    (*mean)[q] = S / sums.contacts[q].V;
   }
   PetscFunctionReturn(0);
 }

@@ -172,6 +172,10 @@ PetscErrorCode GrainMotion::update(const Grid& g, const ModelParams& m, Vec U, V
   spec.gbp.eps = m.eps;
   spec.gbp.g_T = p_.g_T;
   spec.gbp.vapour_max = p_.gb_vapour_max;
+  // The response terms on the updates that measure (calibrate_jumps' rule).
+  spec.response = spec.gb && p_.absorption == AbsorptionForm::Constraint &&
+                  (!has_responses_ || updates_since_response_ + 1 >= p_.gb_response_interval);
+  spec.limiter = field_.limiter;
   PetscCall(grain_sweep(g, m, Uloc, &sweep_, spec, &sums_));
   grain_table_set_moments(&table_, sums_.moments);
   switch (p_.model) {
@@ -184,7 +188,7 @@ PetscErrorCode GrainMotion::update(const Grid& g, const ModelParams& m, Vec U, V
       advmu_velocities(m);
       break;
     case MotionModel::MDi:
-      PetscCall(mdi_velocities(g, m, Uloc, dt, rep));
+      PetscCall(mdi_velocities(g, m, dt, rep));
       break;
   }
   for (size_t i = 0; i < table_.grains.size(); ++i) {
@@ -250,8 +254,8 @@ PetscErrorCode GrainMotion::solve_contacts(const Grid& g, const std::vector<Cont
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode GrainMotion::measure_responses(const Grid& g, const ModelParams& m, const GbParams& gp,
-                                              Vec Uloc, const std::vector<double>& deficit,
+PetscErrorCode GrainMotion::measure_responses(const Grid& g, const GbParams& gp,
+                                              const std::vector<double>& deficit,
                                               std::vector<Contact>* all, std::vector<double>* R,
                                               ResponseCounts* counts, MotionReport* rep) {
   PetscFunctionBeginUser;
@@ -278,7 +282,7 @@ PetscErrorCode GrainMotion::measure_responses(const Grid& g, const ModelParams& 
   // χμ: the deficit removed per unit normal jump, R_b.
   field_.velocity = ut;
   std::vector<double> resp;
-  PetscCall(gb_response(g, m, Uloc, field_, gp, *all, sums_.gb_cells, &resp));
+  PetscCall(gb_response(sums_, field_, &resp));
   std::vector<double> jump(all->size()), asked(all->size());
   for (size_t q = 0; q < all->size(); ++q) {
     jump[q] = normal_jump((*all)[q], ut);
@@ -290,8 +294,8 @@ PetscErrorCode GrainMotion::measure_responses(const Grid& g, const ModelParams& 
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode GrainMotion::calibrate_jumps(const Grid& g, const ModelParams& m, const GbParams& gp,
-                                            Vec Uloc, double a, const std::vector<double>& deficit,
+PetscErrorCode GrainMotion::calibrate_jumps(const Grid& g, const GbParams& gp, double a,
+                                            const std::vector<double>& deficit,
                                             std::vector<Contact>* all, MotionReport* rep) {
   PetscFunctionBeginUser;
   const double l0 = gb_l0(gp.eps);
@@ -299,7 +303,7 @@ PetscErrorCode GrainMotion::calibrate_jumps(const Grid& g, const ModelParams& m,
   std::vector<double> R;
   const bool measure = !has_responses_ || ++updates_since_response_ >= p_.gb_response_interval;
   if (measure) {
-    PetscCall(measure_responses(g, m, gp, Uloc, deficit, all, &R, &counts, rep));
+    PetscCall(measure_responses(g, gp, deficit, all, &R, &counts, rep));
     if (!rep->failure.empty()) PetscFunctionReturn(0);
     if (p_.gb_response_interval > 1) {  // kept for the updates until the next measurement
       last_responses_.clear();
@@ -331,8 +335,7 @@ PetscErrorCode GrainMotion::calibrate_jumps(const Grid& g, const ModelParams& m,
   PetscFunctionReturn(0);
 }
 
-PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, Vec Uloc, double dt,
-                                           MotionReport* rep) {
+PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, double dt, MotionReport* rep) {
   PetscFunctionBeginUser;
   const bool constraint = p_.absorption == AbsorptionForm::Constraint;
   const size_t N = table_.grains.size();
@@ -399,7 +402,7 @@ PetscErrorCode GrainMotion::mdi_velocities(const Grid& g, const ModelParams& m, 
     for (size_t q = 0; q < N; ++q) components_[q] = table_.grains[q].component;
   }
   if (constraint)
-    PetscCall(calibrate_jumps(g, m, gp, Uloc, absorbed_fraction(dt, p_.t_r, f_omega), deficit, &all, rep));
+    PetscCall(calibrate_jumps(g, gp, absorbed_fraction(dt, p_.t_r, f_omega), deficit, &all, rep));
   if (!rep->failure.empty()) PetscFunctionReturn(0);
   std::vector<Vec3> u;
   PetscCall(solve_contacts(g, all, &u, rep));

@@ -42,7 +42,7 @@ void face_values(const double* uu, const double* u, const double* d, int n, Limi
 // Scratch of listed_advection for up to n listed phases, sized once (nothing allocated per cell).
 struct ListedFaces {
   std::vector<double> w, uu, u, d, f;
-  std::vector<int> first;
+  std::vector<int> first, owner;
   void resize(int n);
 };
 
@@ -57,6 +57,15 @@ struct ListedFaces {
 void listed_advection(const Grid& g, const PetscInt ijk[3], const double* tab_v, const double* tab_h,
                       int stride, int n, const double* const* vel, Limiter l, ListedFaces* s,
                       double* sum_v, double* sum_h);
+
+// listed_advection's sums per unit velocity, for both upwind directions of every axis at once:
+// what MDi's response needs before the velocities are known (grain_sweep.cpp). For phase a,
+// axis d and direction σ (0: v_d > 0, 1: v_d < 0), F[6a + 2d + σ] = Σ_faces side · q_f over
+// the faces of axis d with that upwind side, so that listed_advection's sum is
+// Σ_d v_d F[6a + 2d + σ(v_d)] (to round-off: v_d is factored out). Fv for φ, Fh for h; the
+// axes beyond g.dim are 0. `s` must be sized for 2n phases (ListedFaces::resize(2 n)).
+void listed_advection_unit(const Grid& g, const PetscInt ijk[3], const double* tab_v, const double* tab_h,
+                           int stride, int n, Limiter l, ListedFaces* s, double* Fv, double* Fh);
 
 // Grain velocities as the RHS sees them: per grain id (the stored ids name the grain of every
 // phase, so no owner lookup). Empty (`active == false`) in the DO model.

@@ -78,6 +78,18 @@ inline double dh_solid(const double* phi, int n, int g) {
   for (int a = 1; a < n; ++a) d += dh(phi, n, a, g);
   return d;
 }
+// Every dh_solid(phi, n, g) at once in O(n) (to round-off): with S, Q the grains' Σφ and Σφ²,
+// Σ_{a≥1, a≠g} 2φ_a(s1 − φ_a − φ_g) = 2(s1 − φ_g)(S − [g≥1]φ_g) − 2(Q − [g≥1]φ_g²).
+inline void dh_solid_all(const double* phi, int n, double* D) {
+  const Sums s = sums(phi, n);
+  double S = 0, Q = 0;
+  for (int a = 1; a < n; ++a) S += phi[a], Q += phi[a] * phi[a];
+  D[0] = 2 * (s.s1 - phi[0]) * S - 2 * Q;
+  for (int g = 1; g < n; ++g) {
+    const double p = phi[g];
+    D[g] = 6 * p - 6 * p * p + 2 * pairs_without(s, p) + 2 * (s.s1 - p) * (S - p) - 2 * (Q - p * p);
+  }
+}
 
 // Multi-obstacle w = (16/π²) Σ_{a<b} γ_ab φ_aφ_b + γ_t Σ_{a<b<c} φ_aφ_bφ_c.
 inline double w(const double* phi, int n, const ModelParams& m) {

@@ -87,18 +87,17 @@ class GrainMotion {
 
  private:
   void advmu_velocities(const ModelParams& m);
-  PetscErrorCode mdi_velocities(const Grid& g, const ModelParams& m, Vec Uloc, double dt,
-                                MotionReport* rep);
+  PetscErrorCode mdi_velocities(const Grid& g, const ModelParams& m, double dt, MotionReport* rep);
   // C u = Δu for the jumps in `all` (method -displacement), replicated u per grain.
   PetscErrorCode solve_contacts(const Grid& g, const std::vector<Contact>& all,
                                 std::vector<Vec3>* u, MotionReport* rep);
   // Constraint form: every boundary's jump a·D_b/R_b along its normal, R_b measured from the
   // advection of a trial displacement (mdi_absorption.hpp, grain_sweep.hpp: gb_response).
-  PetscErrorCode calibrate_jumps(const Grid& g, const ModelParams& m, const GbParams& gp, Vec Uloc,
-                                 double a, const std::vector<double>& deficit,
+  PetscErrorCode calibrate_jumps(const Grid& g, const GbParams& gp, double a, const std::vector<double>& deficit,
                                  std::vector<Contact>* all, MotionReport* rep);
-  // The trial solve and the response pass: R_b of every boundary in `all` (its du overwritten).
-  PetscErrorCode measure_responses(const Grid& g, const ModelParams& m, const GbParams& gp, Vec Uloc,
+  // The trial solve and its response (the grain sweep's terms): R_b of every boundary in `all`
+  // (its du overwritten).
+  PetscErrorCode measure_responses(const Grid& g, const GbParams& gp,
                                    const std::vector<double>& deficit, std::vector<Contact>* all,
                                    std::vector<double>* R, ResponseCounts* counts, MotionReport* rep);
   void count_contacts(const std::vector<Contact>& all);

@@ -70,6 +70,23 @@ TEST(Interpolation, DerivativeMatchesFiniteDifference) {
   }
 }
 
+// dh_solid_all's O(n) sums are dh_solid's O(n²) loop, on and off the simplex (the vapour
+// zero, or a trace), for 1 to 8 grains.
+TEST(Interpolation, AllSolidDerivativesAtOnceEqualTheLoop) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> off(-0.02, 0.02);
+  for (int n = 2; n <= 9; ++n)
+    for (int t = 0; t < 20; ++t) {
+      auto p = simplex_point(rng, n);
+      if (t % 3 == 0) p[0] = 0.0;
+      if (t % 3 == 1)
+        for (double& x : p) x += off(rng);
+      std::vector<double> D(n);
+      dh_solid_all(p.data(), n, D.data());
+      for (int g = 0; g < n; ++g) EXPECT_NEAR(D[g], dh_solid(p.data(), n, g), 1e-14) << n << " " << g;
+    }
+}
+
 TEST(Obstacle, HandValueAndDerivative) {
   const ModelParams m = defaults();
   const double two[2] = {0.5, 0.5};  // vapour / grain: (16/π²) γ_s / 4

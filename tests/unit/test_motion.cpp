@@ -92,8 +92,10 @@ TEST(Advection, ListedAdvectionEqualsTheScalarReference) {
             field[2 * a + which][static_cast<size_t>(b.gindex(i, j, k))] = q(which, a, i, j, k);
   std::vector<double> tv(13 * n), th(13 * n), sv(n), sh(n);
   std::vector<const double*> vel = {nullptr, adv.v(0), adv.v(1), adv.v(2)};
-  ListedFaces faces;
+  ListedFaces faces, unit_faces;
   faces.resize(n);
+  unit_faces.resize(2 * n);
+  std::vector<double> Fv(6 * n), Fh(6 * n);
   int cells = 0;
   for (Limiter l : {Limiter::Upwind, Limiter::Minmod, Limiter::VanLeer, Limiter::MC}) {
     adv.limiter = l;
@@ -122,6 +124,19 @@ TEST(Advection, ListedAdvectionEqualsTheScalarReference) {
             ASSERT_TRUE(std::isfinite(sv[a]) && std::isfinite(sh[a])) << i << " " << j << " " << k;
             EXPECT_NEAR(sv[a] / g.dx, rv, 1e-14) << "phase " << a << " cell " << i << " " << j << " " << k;
             EXPECT_NEAR(sh[a] / g.dx, rh, 1e-14) << "phase " << a << " cell " << i << " " << j << " " << k;
+          }
+          // Per unit velocity, both upwind sides (MDi's response terms): Σ_d v_d F[σ(v_d)].
+          listed_advection_unit(g, ijk, tv.data(), th.data(), n, n, l, &unit_faces, Fv.data(), Fh.data());
+          for (int a = 1; a < n; ++a) {
+            double uv = 0, uh = 0;
+            for (int d = 0; d < 3; ++d) {
+              const double v = vel[a][d];
+              if (v == 0) continue;
+              uv += v * Fv[6 * a + 2 * d + (v > 0 ? 0 : 1)];
+              uh += v * Fh[6 * a + 2 * d + (v > 0 ? 0 : 1)];
+            }
+            EXPECT_NEAR(uv, sv[a], 1e-14) << "phase " << a << " cell " << i << " " << j << " " << k;
+            EXPECT_NEAR(uh, sh[a], 1e-14) << "phase " << a << " cell " << i << " " << j << " " << k;
           }
           ++cells;
         }
@@ -518,6 +533,8 @@ TEST(GrainSweep, EqualsTheReferenceGbIntegralsAndResponse) {
   spec.gb = true;
   spec.moments = true;
   spec.gbp = gp;
+  spec.response = true;
+  spec.limiter = motion.field().limiter;
   SweepWork w;
   GrainSweepSums sums;
   ASSERT_EQ(grain_sweep(g, st.m, st.Ul, &w, spec, &sums), 0);
@@ -531,7 +548,8 @@ TEST(GrainSweep, EqualsTheReferenceGbIntegralsAndResponse) {
     EXPECT_NEAR(got.grains[q].mass, want.grains[q].mass, 1e-12 * want.grains[q].mass);
     for (int d = 0; d < 2; ++d) EXPECT_NEAR(got.grains[q].x[d], want.grains[q].x[d], 1e-12 * g.dx * g.N[0]);
   }
-  EXPECT_FALSE(sums.gb_cells.empty());
+  ASSERT_EQ(sums.response_first.size(), 2u);
+  EXPECT_GE(sums.response_first[1], 2u);  // at least the boundary's two grains
   ASSERT_EQ(ref.size(), 1u);
   ASSERT_EQ(sums.contacts.size(), 1u);
   const Contact &a = ref[0], &c = sums.contacts[0];
@@ -543,17 +561,22 @@ TEST(GrainSweep, EqualsTheReferenceGbIntegralsAndResponse) {
     EXPECT_NEAR(c.du[d], a.du[d], 1e-12 * (std::fabs(a.du[0]) + std::fabs(a.du[1])));
     EXPECT_NEAR(c.nbar[d], a.nbar[d], 1e-12 * (std::fabs(a.nbar[0]) + std::fabs(a.nbar[1])));
   }
-  // The response to trial velocities (approach and shear).
+  // The response to trial velocities (approach and shear, then every sign reversed, and one
+  // grain at rest): the terms of both upwind sides of every axis.
   AdvectionField adv = motion.field();
-  adv.velocity = {{3.0, 0.5, 0}, {-2.0, 0.25, 0}};
-  advection_mu_rate(g, cc, adv, r);
-  std::vector<Contact> rref;
-  gb_contacts(g, st.U, r, gp, &rref);
-  std::vector<double> resp;
-  ASSERT_EQ(gb_response(g, st.m, st.Ul, adv, gp, sums.contacts, sums.gb_cells, &resp), 0);
-  ASSERT_EQ(resp.size(), 1u);
-  EXPECT_GT(std::fabs(rref[0].mean), 1e-3);
-  EXPECT_NEAR(resp[0], rref[0].mean, 1e-10 * std::fabs(rref[0].mean));
+  for (const std::vector<Vec3>& vel : {std::vector<Vec3>{{3.0, 0.5, 0}, {-2.0, 0.25, 0}},
+                                       std::vector<Vec3>{{-1.5, -0.75, 0}, {2.5, -0.5, 0}},
+                                       std::vector<Vec3>{{0, 0, 0}, {1.0, -2.0, 0}}}) {
+    adv.velocity = vel;
+    advection_mu_rate(g, cc, adv, r);
+    std::vector<Contact> rref;
+    gb_contacts(g, st.U, r, gp, &rref);
+    std::vector<double> resp;
+    ASSERT_EQ(gb_response(sums, adv, &resp), 0);
+    ASSERT_EQ(resp.size(), 1u);
+    EXPECT_GT(std::fabs(rref[0].mean), 1e-3);
+    EXPECT_NEAR(resp[0], rref[0].mean, 1e-10 * std::fabs(rref[0].mean)) << vel[0][0];
+  }
   VecDestroy(&mu);
   VecDestroy(&r);
   DMDestroy(&dm1);
