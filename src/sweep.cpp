@@ -91,19 +91,13 @@ void derive_stored(const Grid& g, const ModelParams& m, const PetscScalar* uc, S
 }
 
 namespace {
-inline void fill_one(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d,
-                     int* id, double* h) {
+inline void fill_one(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d, int* id) {
   d->n = read_ids(g, uc, id);
-  derive_entries(g, m, uc, d->n, d, h);
+  derive_entries(g, m, uc, d->n, d, nullptr);
   d->cls = d->n == 0 ? SweepWork::Derived::kVapourOnly
                      : (d->n == 1 && d->phi_v == 0 ? id[0] : SweepWork::Derived::kMixed);
 }
 }  // namespace
-
-void fill_cell(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d,
-               int* ids, double* h) {
-  fill_one(g, m, uc, d, ids, h);
-}
 
 void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const PetscScalar* u,
                       SweepWork* w, PetscInt p) {
@@ -111,8 +105,7 @@ void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const P
   const PetscInt ps = w->plane_size, first = (p - b.gs[w->outer]) * w->plane_stride + w->tile_first;
   const PetscInt base = w->plane_base[p - b.gs[w->outer]];
   for (PetscInt off = 0; off < ps; ++off)
-    fill_one(g, m, u + (first + off) * dof, &w->ring[base + off],
-             &w->ids[static_cast<size_t>(base + off) * w->nmax], nullptr);
+    fill_one(g, m, u + (first + off) * dof, &w->ring[base + off], &w->ids[static_cast<size_t>(base + off) * w->nmax]);
 }
 
 namespace {

@@ -105,12 +105,6 @@ void derive_cell(const Grid& g, const ModelParams& m, const PetscScalar* uc, Swe
 // over empty entries.
 void derive_stored(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d);
 
-// One ghosted cell as sweep_fill_plane puts it into the ring, to the bit: its ids (ascending,
-// returns their count in d->n), derived values and the h of its entries in use. For a pass that
-// visits a few cells (gb_response: the GB cells' stencils) without filling whole planes.
-void fill_cell(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d,
-               int* ids, double* h);
-
 // Derived values of every ghosted cell of plane p of the ghosted state u into the ring.
 void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const PetscScalar* u,
                       SweepWork* w, PetscInt p);
