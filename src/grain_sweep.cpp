@@ -31,13 +31,17 @@ struct PairTable {
   std::vector<PairSum> sums;
   size_t index_of(PetscInt a, PetscInt b) {
     const unsigned long long k = (static_cast<unsigned long long>(a) << 32) | static_cast<unsigned>(b);
+    if (k == last_key) return last;  // the GB cell before was mostly on the same boundary
     auto it = index.find(k);
-    if (it != index.end()) return it->second;
+    last_key = k;
+    if (it != index.end()) return last = it->second;
     index.emplace(k, sums.size());
     keys.emplace_back(a, b);
     sums.emplace_back();
-    return sums.size() - 1;
+    return last = sums.size() - 1;
   }
+  unsigned long long last_key = ~0ull;
+  size_t last = 0;
   PairSum& at(PetscInt a, PetscInt b) { return sums[index_of(a, b)]; }
 };
 
@@ -144,25 +148,28 @@ void positive_phases(const SweepWork& w, PetscInt c, const PetscScalar* u, int d
   ph->n = n;
 }
 
-// ∇(φ_a − φ_b) by central differences; a neighbour outside the domain is the mirror image of
-// the cell itself (zero-flux boundary), so the one-sided difference is halved there
-// (gb_integrals' rule).
-// The values are read with the ring's decoded ids (SweepWork::value), not by decoding the
-// cell's id words once per value.
+// ∇(φ_a − φ_b) by central differences from diff(d, side), φ_a − φ_b at the face neighbour
+// along d on `side` (±1); a neighbour outside the domain is the mirror image of the cell itself
+// (zero-flux boundary), so the one-sided difference is halved there (gb_integrals' rule).
+template <class Diff>
+Vec3 central_gradient(const Grid& g, Diff&& diff) {
+  Vec3 gr = {0, 0, 0};
+  for (int d = 0; d < g.dim; ++d) gr[d] = (diff(d, 1) - diff(d, -1)) / (2.0 * g.dx);
+  return gr;
+}
+
+// The same from the ring: the values read with its decoded ids (SweepWork::value), not by
+// decoding the cell's id words once per value.
 Vec3 grad_difference(const Grid& g, const Box& b, const SweepWork& w, const PetscScalar* u,
                      const PetscInt ijk[3], int ga, int gb) {
-  Vec3 gr = {0, 0, 0};
   const int dof = g.dof();
-  for (int d = 0; d < g.dim; ++d) {
-    PetscInt lo[3] = {ijk[0], ijk[1], ijk[2]}, hi[3] = {ijk[0], ijk[1], ijk[2]};
-    lo[d] = std::max<PetscInt>(ijk[d] - 1, 0);
-    hi[d] = std::min<PetscInt>(ijk[d] + 1, g.N[d] - 1);
-    const PetscInt ch = b.gindex(hi[0], hi[1], hi[2]), cl = b.gindex(lo[0], lo[1], lo[2]);
-    const PetscScalar *ph = u + ch * dof, *pl = u + cl * dof;
-    gr[d] = ((w.value(ch, ph, ga) - w.value(ch, ph, gb)) - (w.value(cl, pl, ga) - w.value(cl, pl, gb))) /
-            (2.0 * g.dx);
-  }
-  return gr;
+  return central_gradient(g, [&](int d, int side) {
+    PetscInt n[3] = {ijk[0], ijk[1], ijk[2]};
+    n[d] = side < 0 ? std::max<PetscInt>(ijk[d] - 1, 0) : std::min<PetscInt>(ijk[d] + 1, g.N[d] - 1);
+    const PetscInt cn = b.gindex(n[0], n[1], n[2]);
+    const PetscScalar* p = u + cn * dof;
+    return w.value(cn, p, ga) - w.value(cn, p, gb);
+  });
 }
 
 // ADV-μ's difference of one grain's φ (advmu_velocities' rule): central, one-sided at the
@@ -219,9 +226,10 @@ class CellResponse {
   void compute(const Grid& g, const Stencil& st, const SweepWork& w, const PetscScalar* u, const PetscInt ijk[3],
                PetscInt c, double phi_v, Limiter lim) {
     const int dof = g.dof();
+    for (int q = 0; q < na; ++q) pos_[static_cast<size_t>(active[q])] = -1;  // the last cell's marks
     // Row t's ghosted cell (the sweep's layout: the cell, then 1 + 4d + {0, 1, 2, 3} for −1, −2,
     // +1, +2 along d), −1 outside the domain.
-    PetscInt row[13];
+    PetscInt* row = row_;
     row[0] = c;
     for (int t = 1; t < 13; ++t) row[t] = -1;
     const int off[4] = {-1, -2, 1, 2};
@@ -265,7 +273,6 @@ class CellResponse {
         qh[a] = uc[e] > 0 ? model::h_of_sums(dr.s1, dr.s2, uc[e]) : 0.0;
       }
     }
-    for (int q = 0; q < na; ++q) pos_[static_cast<size_t>(active[q])] = -1;
     listed_advection_unit(g, ijk, tab_v_.data(), tab_h_.data(), na, na, lim, &faces_, Fv_, Fh_);
     // ∂h_S/∂φ at the cell over the vapour and the active grains (row 0).
     double pc[1 + kActive], D[1 + kActive];
@@ -282,8 +289,18 @@ class CellResponse {
     }
   }
 
+  // φ_a − φ_b of two active grains at the face neighbour along d on `side` (the cell itself
+  // outside the domain), from the table: SweepWork::value's values to the bit.
+  double diff(int d, int side, int ga, int gb) const {
+    int t = side < 0 ? 1 + 4 * d : 3 + 4 * d;
+    if (row_[t] < 0) t = 0;
+    const double* qv = &tab_v_[static_cast<size_t>(t) * na];
+    return qv[pos_[static_cast<size_t>(ga)]] - qv[pos_[static_cast<size_t>(gb)]];
+  }
+
  private:
-  std::vector<int> pos_;  // grain id → active index, −1 elsewhere
+  PetscInt row_[13];
+  std::vector<int> pos_;  // grain id → active index of the last computed cell, −1 elsewhere
   std::vector<double> tab_v_, tab_h_;
   ListedFaces faces_;
   double Fv_[6 * kActive], Fh_[6 * kActive];
@@ -348,7 +365,9 @@ PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
             for (int j = 0; j < 6; ++j) t.k[j] += wgt * dv * cr.K[6 * q + j];
           }
         }
-        const Vec3 gr = grad_difference(g, b, *w, u, ijk, ga, gb);
+        // The table's rows where the response has gathered them, else the ring's.
+        const Vec3 gr = response ? central_gradient(g, [&](int d, int side) { return cr.diff(d, side, ga, gb); })
+                                 : grad_difference(g, b, *w, u, ijk, ga, gb);
         const double len = std::sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]);
         PairSum& ps = pairs.sums[pi];
         ps.V += wgt * dv;
