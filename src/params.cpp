@@ -112,7 +112,7 @@ std::vector<OptionSpec> pfsinter_option_table() {
        "model=mdi"},
       {"gb_response_interval", T::Int, "1", 1, 1e9, "updates",
        "constraint form: velocity updates between measurements of the boundaries' response (a "
-       "trial contact solve and a pass over the GB cells); in between every boundary reuses its "
+       "trial contact solve and the grain sweep's response terms); in between every boundary reuses its "
        "last measured response, a new one the mean; 1: measured every update", {}, "model=mdi"},
       {"displacement", T::Choice, "lsqr", 0, 0, "",
        "contact solve: KSPLSQR, the linear-fit shortcut, or both (uses LSQR, logs RRMSE)",
