@@ -12,31 +12,65 @@ Limiter parse_limiter(const std::string& s) {
   throw InputError("option -advection: unknown value '" + s + "' (allowed: upwind|minmod|vanleer|mc)");
 }
 
+namespace {
+// limited_slope written without branches (selects), so that a loop over it vectorises: the
+// slope where a·b > 0, else 0.
+template <Limiter L>
+inline double slope_bf(double a, double b) {
+  double s;
+  if (L == Limiter::Minmod) {
+    s = a > 0 ? std::min(a, b) : std::max(a, b);
+  } else if (L == Limiter::MC) {
+    const double m = 0.5 * (a + b);
+    s = a > 0 ? std::min(std::min(2 * a, 2 * b), m) : std::max(std::max(2 * a, 2 * b), m);
+  } else {
+    s = 2.0 * a * b / (a + b);  // van Leer: computed everywhere, used where a·b > 0
+  }
+  return a * b <= 0 ? 0.0 : s;
+}
+
+template <Limiter L>
+void face_values_of(const double* uu, const double* u, const double* d, int n, double* f) {
+  for (int i = 0; i < n; ++i) f[i] = u[i] + 0.5 * slope_bf<L>(u[i] - uu[i], d[i] - u[i]);
+}
+
+template <Limiter L>
+void slopes_of(const double* a, const double* b, int n, double* s) {
+  for (int i = 0; i < n; ++i) s[i] = slope_bf<L>(a[i], b[i]);
+}
+}  // namespace
+
 void face_values(const double* uu, const double* u, const double* d, int n, Limiter l, double* f) {
   switch (l) {
     case Limiter::Upwind:
       for (int i = 0; i < n; ++i) f[i] = u[i];
       break;
     case Limiter::Minmod:
-      for (int i = 0; i < n; ++i) {
-        const double a = u[i] - uu[i], b = d[i] - u[i];
-        const double s = a > 0 ? std::min(a, b) : std::max(a, b);
-        f[i] = u[i] + 0.5 * (a * b <= 0 ? 0.0 : s);
-      }
+      face_values_of<Limiter::Minmod>(uu, u, d, n, f);
       break;
     case Limiter::MC:
-      for (int i = 0; i < n; ++i) {
-        const double a = u[i] - uu[i], b = d[i] - u[i], m = 0.5 * (a + b);
-        const double s = a > 0 ? std::min(std::min(2 * a, 2 * b), m) : std::max(std::max(2 * a, 2 * b), m);
-        f[i] = u[i] + 0.5 * (a * b <= 0 ? 0.0 : s);
-      }
+      face_values_of<Limiter::MC>(uu, u, d, n, f);
       break;
     case Limiter::VanLeer:
-      for (int i = 0; i < n; ++i) {
-        const double a = u[i] - uu[i], b = d[i] - u[i];
-        const double s = 2.0 * a * b / (a + b);  // computed everywhere, used where a·b > 0
-        f[i] = u[i] + 0.5 * (a * b <= 0 ? 0.0 : s);
-      }
+      face_values_of<Limiter::VanLeer>(uu, u, d, n, f);
+      break;
+  }
+}
+
+// n limited slopes of the backward and forward differences a, b (limited_slope, branch-free).
+void limited_slopes(const double* a, const double* b, int n, Limiter l, double* s) {
+  switch (l) {
+    case Limiter::Upwind:
+      for (int i = 0; i < n; ++i) s[i] = 0.0;
+      break;
+    case Limiter::Minmod:
+      slopes_of<Limiter::Minmod>(a, b, n, s);
+      break;
+    case Limiter::MC:
+      slopes_of<Limiter::MC>(a, b, n, s);
+      break;
+    case Limiter::VanLeer:
+      slopes_of<Limiter::VanLeer>(a, b, n, s);
       break;
   }
 }
@@ -46,7 +80,6 @@ void ListedFaces::resize(int n) {
   w.resize(faces);
   uu.resize(2 * faces), u.resize(2 * faces), d.resize(2 * faces), f.resize(2 * faces);
   first.resize(static_cast<size_t>(n) + 1);
-  owner.resize(faces);
 }
 
 void listed_advection(const Grid& g, const PetscInt ijk[3], const double* tab_v, const double* tab_h,
@@ -99,38 +132,43 @@ void listed_advection(const Grid& g, const PetscInt ijk[3], const double* tab_v,
 
 void listed_advection_unit(const Grid& g, const PetscInt ijk[3], const double* tab_v, const double* tab_h,
                            int stride, int n, Limiter l, ListedFaces* s, double* Fv, double* Fh) {
-  // listed_advection's faces with v_d = +1 (σ = 0) and −1 (σ = 1): the same upwind cells.
-  int ni = 0;
+  // listed_advection's faces for v_d = +1 (σ = 0) and −1 (σ = 1) need three slopes per phase,
+  // axis and field: at the −1 cell (σ = 0, the face towards the cell), at the cell (σ = 0
+  // towards +1, and σ = 1 towards −1: the limiters are odd, slope(−b, −a) = −slope(a, b) to
+  // the bit) and at the +1 cell (σ = 1, towards the cell). A slope whose upstream cell lies
+  // outside the domain is 0 (first order), as face_values' uu = u gives.
+  double *A = s->uu.data(), *B = s->d.data(), *S = s->f.data();
+  int ns = 0;
   for (int a = 0; a < n; ++a)
     for (int d = 0; d < g.dim; ++d) {
       const int m1 = 1 + 4 * d, m2 = m1 + 1, p1 = m1 + 2, p2 = m1 + 3;
-      for (int sg = 0; sg < 2; ++sg)
-        for (int side = -1; side <= 1; side += 2) {
-          const PetscInt nb_index = ijk[d] + side;
-          if (nb_index < 0 || nb_index >= g.N[d]) continue;
-          const int lo = side < 0 ? m1 : 0, hi = side < 0 ? 0 : p1;
-          const PetscInt lo_idx = side < 0 ? ijk[d] - 1 : ijk[d];
-          int tu, tuu, td;
-          if (sg == 0) {
-            tu = lo, td = hi, tuu = lo_idx - 1 >= 0 ? (side < 0 ? m2 : m1) : lo;
-          } else {
-            tu = hi, td = lo, tuu = lo_idx + 2 < g.N[d] ? (side < 0 ? p1 : p2) : hi;
-          }
-          const size_t su = static_cast<size_t>(tu) * stride + a, suu = static_cast<size_t>(tuu) * stride + a,
-                       sd = static_cast<size_t>(td) * stride + a;
-          s->w[ni] = side;
-          s->owner[ni] = 6 * a + 2 * d + sg;
-          s->uu[2 * ni] = tab_v[suu], s->u[2 * ni] = tab_v[su], s->d[2 * ni] = tab_v[sd];
-          s->uu[2 * ni + 1] = tab_h[suu], s->u[2 * ni + 1] = tab_h[su], s->d[2 * ni + 1] = tab_h[sd];
-          ++ni;
-        }
+      const bool hm1 = ijk[d] >= 1, hm2 = ijk[d] >= 2, hp1 = ijk[d] + 1 < g.N[d], hp2 = ijk[d] + 2 < g.N[d];
+      for (const double* tab : {tab_v, tab_h}) {
+        auto q = [&](int t) { return tab[static_cast<size_t>(t) * stride + a]; };
+        const double q0 = q(0);
+        A[ns] = hm2 ? q(m1) - q(m2) : 0.0, B[ns++] = hm2 ? q0 - q(m1) : 0.0;
+        A[ns] = hm1 && hp1 ? q0 - q(m1) : 0.0, B[ns++] = hm1 && hp1 ? q(p1) - q0 : 0.0;
+        A[ns] = hp2 ? q(p1) - q(p2) : 0.0, B[ns++] = hp2 ? q0 - q(p1) : 0.0;
+      }
     }
-  face_values(s->uu.data(), s->u.data(), s->d.data(), 2 * ni, l, s->f.data());
+  limited_slopes(A, B, ns, l, S);
   for (int q = 0; q < 6 * n; ++q) Fv[q] = 0.0, Fh[q] = 0.0;
-  for (int t = 0; t < ni; ++t) {
-    Fv[s->owner[t]] += s->w[t] * s->f[2 * t];
-    Fh[s->owner[t]] += s->w[t] * s->f[2 * t + 1];
-  }
+  int k = 0;
+  for (int a = 0; a < n; ++a)
+    for (int d = 0; d < g.dim; ++d) {
+      const int m1 = 1 + 4 * d, p1 = m1 + 2;
+      const bool hm1 = ijk[d] >= 1, hp1 = ijk[d] + 1 < g.N[d];
+      for (double* F : {Fv, Fh}) {
+        const double* tab = F == Fv ? tab_v : tab_h;
+        auto q = [&](int t) { return tab[static_cast<size_t>(t) * stride + a]; };
+        const double sm = S[k], s0 = S[k + 1], sp = S[k + 2];
+        k += 3;
+        double f0 = 0.0, f1 = 0.0;  // Σ side · q_f for σ = 0 and σ = 1
+        if (hm1) f0 -= q(m1) + 0.5 * sm, f1 -= q(0) + 0.5 * -s0;
+        if (hp1) f0 += q(0) + 0.5 * s0, f1 += q(p1) + 0.5 * sp;
+        F[6 * a + 2 * d] = f0, F[6 * a + 2 * d + 1] = f1;
+      }
+    }
 }
 
 double advective_divergence(const Grid& g, const Box& b, const Stencil& st,

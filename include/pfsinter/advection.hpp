@@ -38,11 +38,13 @@ inline double face_value(double uu, double u, double d, bool has_uu, Limiter l) 
 // face_value's has_uu = false does). Equal to face_value element by element; written without
 // branches so that the loop vectorises (the sweep's advection: 12 faces per grain and cell).
 void face_values(const double* uu, const double* u, const double* d, int n, Limiter l, double* f);
+// n limited slopes of backward and forward differences a, b: limited_slope, branch-free.
+void limited_slopes(const double* a, const double* b, int n, Limiter l, double* s);
 
 // Scratch of listed_advection for up to n listed phases, sized once (nothing allocated per cell).
 struct ListedFaces {
   std::vector<double> w, uu, u, d, f;
-  std::vector<int> first, owner;
+  std::vector<int> first;
   void resize(int n);
 };
 
@@ -63,7 +65,7 @@ void listed_advection(const Grid& g, const PetscInt ijk[3], const double* tab_v,
 // axis d and direction σ (0: v_d > 0, 1: v_d < 0), F[6a + 2d + σ] = Σ_faces side · q_f over
 // the faces of axis d with that upwind side, so that listed_advection's sum is
 // Σ_d v_d F[6a + 2d + σ(v_d)] (to round-off: v_d is factored out). Fv for φ, Fh for h; the
-// axes beyond g.dim are 0. `s` must be sized for 2n phases (ListedFaces::resize(2 n)).
+// axes beyond g.dim are 0. `s` is scratch, sized for 2n phases (ListedFaces::resize(2 n)).
 void listed_advection_unit(const Grid& g, const PetscInt ijk[3], const double* tab_v, const double* tab_h,
                            int stride, int n, Limiter l, ListedFaces* s, double* Fv, double* Fh);
 
