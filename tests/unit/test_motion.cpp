@@ -59,6 +59,21 @@ TEST(Advection, BatchedFaceValuesEqualFaceValue) {
       if (i % 11 == 0) EXPECT_EQ(f[i], face_value(0.0, u[i], d[i], false, l));
     }
   }
+  // The slopes alone (listed_advection_unit's), and the limiters' oddness it relies on:
+  // slope(−b, −a) = −slope(a, b) to the bit.
+  std::vector<double> a(n), b(n), sl(n), neg(n), ma(n), mb(n);
+  for (int i = 0; i < n; ++i) {
+    a[i] = u[i] - uu[i], b[i] = d[i] - u[i];
+    ma[i] = -b[i], mb[i] = -a[i];
+  }
+  for (Limiter l : {Limiter::Upwind, Limiter::Minmod, Limiter::VanLeer, Limiter::MC}) {
+    limited_slopes(a.data(), b.data(), n, l, sl.data());
+    limited_slopes(ma.data(), mb.data(), n, l, neg.data());
+    for (int i = 0; i < n; ++i) {
+      EXPECT_EQ(sl[i], limited_slope(a[i], b[i], l)) << i;
+      EXPECT_EQ(neg[i], -sl[i]) << i;
+    }
+  }
 }
 
 // The sweep's and the response pass's advection (listed_advection, the faces of all listed
