@@ -54,8 +54,8 @@ struct ListedFaces {
 // are not read). vel[a] is phase a's velocity, nullptr for one that is not advected (the
 // vapour: its sums are not written). advective_divergence_pair's faces, order and arithmetic
 // (to round-off: the compiler contracts into FMAs differently), the reconstructions of all
-// phases in one branch-free pass (face_values): the fused sweep and the MDi response pass
-// (gb_response) share it.
+// phases in one branch-free pass (face_values): the fused sweep's cells outside the vector
+// lanes (MDi's response uses the per-unit-velocity form below).
 void listed_advection(const Grid& g, const PetscInt ijk[3], const double* tab_v, const double* tab_h,
                       int stride, int n, const double* const* vel, Limiter l, ListedFaces* s,
                       double* sum_v, double* sum_h);
