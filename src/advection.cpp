@@ -1,5 +1,6 @@
 #include "pfsinter/advection.hpp"
 
+#include "pfsinter/limiter_slope.hpp"
 #include "pfsinter/options.hpp"
 
 namespace pfs {
@@ -13,30 +14,14 @@ Limiter parse_limiter(const std::string& s) {
 }
 
 namespace {
-// limited_slope written without branches (selects), so that a loop over it vectorises: the
-// slope where a·b > 0, else 0.
-template <Limiter L>
-inline double slope_bf(double a, double b) {
-  double s;
-  if (L == Limiter::Minmod) {
-    s = a > 0 ? std::min(a, b) : std::max(a, b);
-  } else if (L == Limiter::MC) {
-    const double m = 0.5 * (a + b);
-    s = a > 0 ? std::min(std::min(2 * a, 2 * b), m) : std::max(std::max(2 * a, 2 * b), m);
-  } else {
-    s = 2.0 * a * b / (a + b);  // van Leer: computed everywhere, used where a·b > 0
-  }
-  return a * b <= 0 ? 0.0 : s;
-}
-
 template <Limiter L>
 void face_values_of(const double* uu, const double* u, const double* d, int n, double* f) {
-  for (int i = 0; i < n; ++i) f[i] = u[i] + 0.5 * slope_bf<L>(u[i] - uu[i], d[i] - u[i]);
+  for (int i = 0; i < n; ++i) f[i] = u[i] + 0.5 * slope_bf<L, double>(u[i] - uu[i], d[i] - u[i]);
 }
 
 template <Limiter L>
 void slopes_of(const double* a, const double* b, int n, double* s) {
-  for (int i = 0; i < n; ++i) s[i] = slope_bf<L>(a[i], b[i]);
+  for (int i = 0; i < n; ++i) s[i] = slope_bf<L, double>(a[i], b[i]);
 }
 }  // namespace
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "pfsinter/limiter_slope.hpp"
 #include "pfsinter/model.hpp"
 
 namespace pfs {
@@ -25,26 +26,18 @@ inline bool all_true(M c) {
   return r != 0;
 }
 
-// The limited face value of advection.cpp's face_values, lane by lane.
+// The limited face value of advection.cpp's face_values, lane by lane (the same slope_bf).
 inline V lane_face(V uu, V u, V d, Limiter l) {
-  const V a = u - uu, b = d - u, zero = V{};
   switch (l) {
     case Limiter::Upwind:
       return u;
-    case Limiter::Minmod: {
-      const V s = sel(a > 0, vmin(a, b), vmax(a, b));
-      return u + 0.5 * sel(a * b <= 0, zero, s);
-    }
-    case Limiter::MC: {
-      const V m = 0.5 * (a + b), a2 = 2 * a, b2 = 2 * b;
-      const V s = sel(a > 0, vmin(vmin(a2, b2), m), vmax(vmax(a2, b2), m));
-      return u + 0.5 * sel(a * b <= 0, zero, s);
-    }
+    case Limiter::Minmod:
+      return u + 0.5 * slope_bf<Limiter::Minmod, V>(u - uu, d - u);
+    case Limiter::MC:
+      return u + 0.5 * slope_bf<Limiter::MC, V>(u - uu, d - u);
     case Limiter::VanLeer:
-    default: {
-      const V s = 2.0 * a * b / (a + b);  // computed everywhere, used where a·b > 0
-      return u + 0.5 * sel(a * b <= 0, zero, s);
-    }
+    default:
+      return u + 0.5 * slope_bf<Limiter::VanLeer, V>(u - uu, d - u);
   }
 }
 }  // namespace
