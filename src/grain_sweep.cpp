@@ -236,25 +236,14 @@ class CellResponse {
     for (int d = 0; d < g.dim; ++d)
       for (int o = 0; o < 4; ++o)
         if (ijk[d] + off[o] >= 0 && ijk[d] + off[o] < g.N[d]) row[1 + 4 * d + o] = c + off[o] * st.stride(d);
-    // The active grains, each once (pos marks it), then ascending ids: a handful.
-    bool vapour = phi_v > 0;
-    na = 0;
-    auto add_positive = [&](PetscInt cc) {
-      const PetscInt r = w.ring_index(cc);
-      const int* id = w.ids_at(r);
-      const PetscScalar* uc = u + cc * dof;
-      for (int e = 0; e < w.ring[r].n; ++e)
-        if (uc[e] > 0 && pos_[static_cast<size_t>(id[e])] < 0) pos_[static_cast<size_t>(id[e])] = 0, active[na++] = id[e];
-    };
-    add_positive(c);
+    // The active grains: positive at the cell or a face neighbour (the sweep's list).
+    PetscInt cells[7] = {c}, rings[7] = {w.ring_index(c)};
+    int nc = 1;
     for (int d = 0; d < g.dim; ++d)
       for (const int t : {1 + 4 * d, 3 + 4 * d})
-        if (row[t] >= 0) {
-          vapour = vapour || w.at(row[t]).phi_v > 0;
-          add_positive(row[t]);
-        }
-    for (int x = 1; x < na; ++x)
-      for (int y = x; y > 0 && active[y - 1] > active[y]; --y) std::swap(active[y - 1], active[y]);
+        if (row[t] >= 0) cells[nc] = row[t], rings[nc] = w.ring_index(row[t]), ++nc;
+    bool vapour = false;
+    na = positive_grains_of(w, u, dof, cells, rings, nc, pos_.data(), active, &vapour);
     for (int q = 0; q < na; ++q) pos_[static_cast<size_t>(active[q])] = q;
     // Their φ and h at the 13 rows (h from the row's sums, as the ring's fill derives it).
     for (int t = 0; t < 13; ++t) {

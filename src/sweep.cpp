@@ -394,17 +394,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
         const PetscInt cell_of[7] = {c, f.idx[0], f.idx[1], f.idx[2], f.idx[3], f.idx[4], f.idx[5]};
         const PetscInt ring_of[7] = {r0, rn[0], rn[1], rn[2], rn[3], rn[4], rn[5]};
         bool vapour = false;
-        int ng = 0;
-        for (int q = 0; q <= f.count; ++q) {
-          const SweepWork::Derived& d = w->ring[ring_of[q]];
-          vapour = vapour || d.phi_v > 0;
-          const int* id = w->ids_at(ring_of[q]);
-          const PetscScalar* uq = u + cell_of[q] * dof;
-          for (int e = 0; e < d.n; ++e)
-            if (uq[e] > 0 && pos_of[id[e]] < 0) pos_of[id[e]] = 0, grains_of[ng++] = id[e];
-        }
-        for (int x = 1; x < ng; ++x)  // a handful: insertion sort
-          for (int y = x; y > 0 && grains_of[y - 1] > grains_of[y]; --y) std::swap(grains_of[y - 1], grains_of[y]);
+        const int ng = positive_grains_of(*w, u, dof, cell_of, ring_of, f.count + 1, pos_of.data(), grains_of.data(), &vapour);
         if (vapour) list[na++] = model::kVapour;
         for (int x = 0; x < ng; ++x) pos_of[grains_of[x]] = na, list[na++] = 1 + grains_of[x];
         // Unlists the grains when the cell is done (every return path below passes here).

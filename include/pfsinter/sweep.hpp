@@ -95,6 +95,30 @@ struct RingView {
   double mu(PetscInt c) const { return w.at(c).mu; }
 };
 
+// The grains with a positive value at n ghosted cells (states at cells[q], ring slots rings[q]),
+// each once and in ascending id, into grains; returns their number. pos[id] < 0 marks a grain not
+// yet listed and is set to 0 for each listed one (the caller sets its place and resets it to −1
+// when the cell is done). *vapour becomes true where any of the cells holds vapour. The active
+// set of the sweep's scalar list and of MDi's per-cell response (a handful of grains).
+inline int positive_grains_of(const SweepWork& w, const PetscScalar* u, int dof, const PetscInt* cells,
+                              const PetscInt* rings, int n, int* pos, int* grains, bool* vapour) {
+  int ng = 0;
+  for (int q = 0; q < n; ++q) {
+    const SweepWork::Derived& d = w.ring[rings[q]];
+    *vapour = *vapour || d.phi_v > 0;
+    const int* id = w.ids_at(rings[q]);
+    const PetscScalar* uq = u + cells[q] * dof;
+    for (int e = 0; e < d.n; ++e)
+      if (uq[e] > 0 && pos[id[e]] < 0) pos[id[e]] = 0, grains[ng++] = id[e];
+  }
+  for (int x = 1; x < ng; ++x)  // insertion sort
+    for (int y = x; y > 0 && grains[y - 1] > grains[y]; --y) {
+      const int t = grains[y - 1];
+      grains[y - 1] = grains[y], grains[y] = t;
+    }
+  return ng;
+}
+
 // Derived values of one cell from its stored values and c (what the ring holds per cell).
 // With `h`, the h of each stored entry as well (nmax values; 0 where the value is not positive).
 void derive_cell(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d,
