@@ -243,7 +243,10 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
       }
       return s;
     };
-    int n = 0, q = 0;
+    // The slots the cell lists, as bits (in a register: no store-to-load chain through
+    // lb.listed per entry); written to lb.listed once the walk succeeds.
+    unsigned listed = 0;
+    int q = 0;
     bool ok = true;
     for (; q < ncells && ok; ++q) {
       const SweepWork::Derived& d = w->ring[ring_of[q]];
@@ -255,7 +258,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
       if (d.phi_v > 0) {
         const int s = slot(model::kVapour);
         ok = s < kLaneSlots;
-        if (ok) n += lb.listed[s][l] == 0.0, lb.listed[s][l] = 1.0;
+        if (ok) listed |= 1u << s;
       }
       for (int e = 0; e < d.n && ok; ++e) {
         const double val = uq[e];
@@ -264,19 +267,21 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
           s = slot(1 + id[e]);
           ok = s < kLaneSlots;
           if (!ok) break;
-          n += lb.listed[s][l] == 0.0, lb.listed[s][l] = 1.0;
+          listed |= 1u << s;
         }
         lb.v[t][s][l] = val;
       }
     }
     if (!ok) {
-      for (int s = 0; s < ns0; ++s) lb.listed[s][l] = 0.0;
       for (int s = ns0; s < lb.ns; ++s) slot_of[lb.phase[s]] = kLaneSlots;
       lb.ns = ns0;
       unwrite(l, ring_of, q);
+      *na = 0;
+      return false;
     }
-    *na = n;
-    return ok;
+    for (unsigned bits = listed; bits; bits &= bits - 1) lb.listed[__builtin_ctz(bits)][l] = 1.0;
+    *na = __builtin_popcount(listed);
+    return true;
   };
   // Cell c into the batch: its phases marked, its rows gathered; false (nothing changed) where
   // it lists fewer than 2 phases or the slots overflow an empty batch.
