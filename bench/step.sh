@@ -9,6 +9,9 @@
 # compact storage, K + 1 for the dense code before issue 14, read from the start-up line; the
 # program's own peak line; code without one: /usr/bin/time's largest process times the ranks). AFTER_EXTRA="-absorption
 # relaxation" adds options to BUILD's runs only (the code before knew only the paper's form).
+# Also the field time per interface cell visited (core-ns; the program's "field sweeps" line):
+# what a dense body's step costs per cell, as its interface cells are most of its cells (the
+# 212 packing's state holds 29-36 % of them, a developed dense body up to ~80 %).
 # Nothing else should run on the machine.
 set -eu
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -30,11 +33,14 @@ one() {  # build label ranks [extra options]
                   else if (match($0, /[0-9]+ slots/)) { K = substr($0, RSTART, RLENGTH) + 0; dof = K + 1; lay = "K=" K } }
       /pfsinter: wall time/ { wall = $4; fields = $7; vel = $13; out = $(NF - 3) }
       /peak memory/ { peak = $4 * 1073741824 }
+      /field sweeps: .* interface cells/ { visits = $4 }
       /Maximum resident set size/ { if (!peak) peak = $NF * 1024 * np }
       END { per = 1e9 / (cells * steps);
-            printf "%-7s ranks=%d %s dof=%d cells=%d steps=%d  ns/cell/step: fields %.1f velocities %.1f step %.1f (wall less output)  peak %.0f MiB (all ranks) = %.1f B/cell = %.2f x 8 dof\n",
+            printf "%-7s ranks=%d %s dof=%d cells=%d steps=%d  ns/cell/step: fields %.1f velocities %.1f step %.1f (wall less output)  peak %.0f MiB (all ranks) = %.1f B/cell = %.2f x 8 dof",
                    label, np, lay, dof, cells, steps, fields * per * np, vel * per * np, (wall - out) * per * np,
-                   peak / 1048576, peak / cells, peak / cells / (8 * dof) }'
+                   peak / 1048576, peak / cells, peak / cells / (8 * dof);
+            if (visits > 0) printf "  fields per interface cell %.0f ns (%.0f %% of the cells)", fields * np * 1e9 / visits, 100 * visits / (cells * steps);
+            printf "\n" }'
 }
 for np in 1 2; do
   one "$build" after "$np" ${AFTER_EXTRA:-}
