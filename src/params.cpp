@@ -188,6 +188,10 @@ std::vector<OptionSpec> pfsinter_option_table() {
        "the sweep computes interior interface cells in vector lanes, 8 at a time with AVX-512 "
        "(4 AVX2, 2 SSE2), and the explicit update of them: the same results to round-off, "
        "the fields 1.8x faster on a 3D packing with AVX-512; false: one by one (to compare)"},
+      {"sweep_strips", T::Flag, "true", 0, 0, "",
+       "with -sweep_lanes, a batch of interface cells in a row along x (8 with AVX-512) filled from "
+       "one gather of their x rows: the same results to round-off, the fields about 10 % faster "
+       "on a 3D packing; false: cell by cell into the batch (to compare)"},
       {"allow_unused_options", T::Flag, "false", 0, 0, "",
        "do not fail on options that nothing reads or that have no effect in this run"},
   });
@@ -333,6 +337,7 @@ Params read_params(const Options& o) {
   m.solid_surface = o.choice("surface_gradient") == "solid";
   m.ghost_support = o.real("ghost_support");
   m.sweep_lanes = o.flag("sweep_lanes");
+  m.sweep_strips = o.flag("sweep_strips");
   m.chi = o.real("chi");
   m.tau_s = o.real("tau_s");
   m.tau_gb = o.real("tau_gb");

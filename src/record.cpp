@@ -242,13 +242,14 @@ PetscErrorCode stepper_summary(const Stepper& s, double wall) {
                         "%.2f s (%.0f %%)\n",
                         wall, s.time_fields, pct(s.time_fields), s.time_motion, pct(s.time_motion),
                         gb, solve, s.time_output, pct(s.time_output)));
-  double visited[2] = {s.work.sweep.interface_cells, s.work.sweep.lane_cells};
-  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, visited, 2, MPI_DOUBLE, MPI_SUM, comm));
+  double visited[3] = {s.work.sweep.interface_cells, s.work.sweep.lane_cells, s.work.sweep.strip_cells};
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, visited, 3, MPI_DOUBLE, MPI_SUM, comm));
   if (visited[0] > 0)
     PetscCall(PetscPrintf(comm,
                           "pfsinter: field sweeps: %.3g interface cells, %.1f %% of them in "
-                          "vector lanes of %d (-sweep_lanes)\n",
-                          visited[0], 100 * visited[1] / visited[0], kLanes));
+                          "vector lanes of %d (-sweep_lanes), %.1f %% in strips along x "
+                          "(-sweep_strips)\n",
+                          visited[0], 100 * visited[1] / visited[0], kLanes, 100 * visited[2] / visited[0]));
   if (s.substeps.active()) {
     const unsigned long long attempts = s.rhs_calls - s.at_start.rhs_calls;
     PetscCall(PetscPrintf(comm,

@@ -333,8 +333,167 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
     if (lb.lanes == kLanes) flush();
     return true;
   };
+  // kLanes consecutive cells along x as one batch (a strip): the x rows of all lanes are one
+  // gather of the kLanes + 4 cells c − 2 … c + kLanes + 1 into per-slot strips, read back as
+  // shifted vectors, and every lane's list follows from the gathered values (a phase is listed
+  // where it is positive at one of the 7 cells, the vapour where φ_V is), with no per-entry
+  // marking. The lanes then hold what batch_cell gathers for the same cells (the kernel zeroes
+  // the slots a lane does not list). Cell c is inner, its own shortcuts failed; false (nothing
+  // changed but a flush) where the strip leaves the owned row or the domain's inner cells,
+  // holds the poisoned cell, has a shortcut cell, overflows the slots or a lane lists fewer
+  // than 2 phases. The caller skips the strip's next kLanes − 1 cells.
+  constexpr int kStrip = kLanes + 4;
+  double xs_v[kLaneSlots + 1][kStrip], xs_s1[kStrip], xs_s2[kStrip];
+  auto strip_batch = [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c, PetscInt r0, const PetscInt* rn, PetscInt in_plane) {
+    if (i + kLanes - 1 > g.N[0] - 3 || i + kLanes > b.xs[0] + b.xm[0]) return false;
+    if (x.nan_cell && x.nan_ijk[1] == j && x.nan_ijk[2] == k && x.nan_ijk[0] >= i && x.nan_ijk[0] < i + kLanes)
+      return false;
+    const int nf = 2 * g.dim;
+    for (int l = 1; l < kLanes; ++l) {  // no shortcut cell (the visit's test, lane by lane)
+      const int c0 = w->ring[r0 + l].cls;
+      bool same = c0 != SweepWork::Derived::kMixed;
+      for (int q = 0; q < nf && same; ++q) same = w->ring[rn[q] + l].cls == c0;
+      if (same) return false;
+    }
+    flush();
+    // flush leaves the empty slots a cell that listed fewer than 2 phases made (no lane uses
+    // them); the strip starts from none, so that every slot is zeroed where it is made.
+    for (int sl = 0; sl < lb.ns; ++sl) slot_of[lb.phase[sl]] = kLaneSlots;
+    lb.ns = 0;
+    // The ring slot of row t's cell for lane 0 (row 0 and the x rows: see the strips), the y
+    // and z rows as the visit's rn: the same plane's ±stride or the next planes' same spot.
+    auto ring_row = [&](int d, int off) {
+      return d == od ? w->plane_base[w->cur_plane + off] + in_plane : r0 + off * st.stride(d);
+    };
+    // A new slot is 0 at every row and strip position: a phase met at a cell before the one
+    // that creates its slot is not positive there (batch_cell's rule).
+    auto slot = [&](int phase) {
+      int sl = slot_of[phase];
+      if (sl == kLaneSlots && lb.ns < kLaneSlots) {
+        sl = slot_of[phase] = lb.ns++;
+        lb.phase[sl] = phase;
+        lb.listed[sl] = LaneV{};
+        for (int t = 0; t < 13; ++t) lb.v[t][sl] = LaneV{};
+        for (int p = 0; p < kStrip; ++p) xs_v[sl][p] = 0.0;
+      }
+      return sl;
+    };
+    auto undo = [&]() {
+      for (int sl = 0; sl < lb.ns; ++sl) slot_of[lb.phase[sl]] = kLaneSlots;
+      lb.ns = 0;
+      return false;
+    };
+    // One walk over each cell: the phases positive at some lane's 7 cells get slots (`make`:
+    // the x strip's c − 1 … c + kLanes, the other axes' ±1 rows), then the ±2 cells (advecting)
+    // put their entries in the slots there are. φ_V goes to xs_pv / pv_yz until the vapour's
+    // slot is known.
+    bool ok = true;
+    auto walk = [&](PetscInt r, PetscInt cc, bool make, double* to, int stride_to) {
+      const SweepWork::Derived& d = w->ring[r];
+      if (make && d.phi_v > 0) ok = ok && slot(model::kVapour) < kLaneSlots;
+      const int* id = w->ids_at(r);
+      const PetscScalar* uq = u + cc * dof;
+      for (int e = 0; e < d.n && ok; ++e) {
+        const double val = uq[e];
+        int sl = slot_of[1 + id[e]];
+        if (make && val > 0) {
+          sl = slot(1 + id[e]);
+          ok = sl < kLaneSlots;
+          if (!ok) break;
+        }
+        to[sl * stride_to] = val;
+      }
+    };
+    double xs_pv[kStrip];
+    LaneV pv_yz[13];
+    auto x_cell = [&](int p, bool make) {
+      const SweepWork::Derived& d = w->ring[r0 + p];
+      xs_pv[p + 2] = d.phi_v, xs_s1[p + 2] = d.s1, xs_s2[p + 2] = d.s2;
+      walk(r0 + p, c + p, make, &xs_v[0][p + 2], kStrip);
+    };
+    // The other axes' row t (offset off along d), lane by lane.
+    auto yz_row = [&](int d, int o, bool make) {
+      const int off = o == 0 ? -1 : o == 1 ? -2 : o == 2 ? 1 : 2;
+      const int t = 1 + 4 * d + o;
+      const PetscInt rr = ring_row(d, off), cc = c + off * st.stride(d);
+      for (int l = 0; l < kLanes && ok; ++l) {
+        const SweepWork::Derived& dd = w->ring[rr + l];
+        pv_yz[t][l] = dd.phi_v;
+        lb.s1[t][l] = dd.s1, lb.s2[t][l] = dd.s2;
+        walk(rr + l, cc + l, make, reinterpret_cast<double*>(&lb.v[t][0]) + l, kLanes);
+      }
+    };
+    static_assert(sizeof(LaneV) == kLanes * sizeof(double), "lanes of doubles");
+    for (int p = -1; p <= kLanes && ok; ++p) x_cell(p, true);
+    for (int d = 1; d < g.dim && ok; ++d)
+      for (const int o : {0, 2}) yz_row(d, o, true);
+    if (!ok) return undo();
+    if (advect) {
+      x_cell(-2, false), x_cell(kLanes + 1, false);
+      for (int d = 1; d < g.dim; ++d)
+        for (const int o : {1, 3}) yz_row(d, o, false);
+    }
+    const int svs = slot_of[model::kVapour];
+    const int sv = svs < kLaneSlots ? svs : kLaneSlots;
+    auto load = [](const double* a) {
+      LaneV v;
+      __builtin_memcpy(&v, a, sizeof v);
+      return v;
+    };
+    // Rows 0, x − 1, x + 1 (and x − 2, x + 2 advecting: rows 2, 4) from the strips.
+    const int xr[5] = {0, 1, 3, 2, 4}, xo[5] = {0, -1, 1, -2, 2};
+    for (int q = 0; q < (advect ? 5 : 3); ++q) {
+      const int t = xr[q], o = xo[q] + 2;
+      for (int sl = 0; sl < lb.ns; ++sl) lb.v[t][sl] = load(&xs_v[sl][o]);
+      if (sv < kLaneSlots) lb.v[t][sv] = load(&xs_pv[o]);
+      lb.s1[t] = load(&xs_s1[o]), lb.s2[t] = load(&xs_s2[o]);
+    }
+    if (sv < kLaneSlots)
+      for (int d = 1; d < g.dim; ++d)
+        for (int o = 0; o < 4; ++o)
+          if (advect || o == 0 || o == 2) lb.v[1 + 4 * d + o][sv] = pv_yz[1 + 4 * d + o];
+    // Each lane's list: positive at one of its 7 cells.
+    const int rows7[7] = {0, 1, 3, 5, 7, 9, 11};
+    LaneV na = LaneV{};
+    for (int sl = 0; sl < lb.ns; ++sl) {
+      LaneMask pos = lb.v[0][sl] > 0;
+      for (int q = 1; q <= nf; ++q) pos |= lb.v[rows7[q]][sl] > 0;
+      lb.listed[sl] = pos ? LaneV{} + 1.0 : LaneV{};
+      na += lb.listed[sl];
+    }
+    for (int l = 0; l < kLanes; ++l)
+      if (na[l] < 2) {
+        for (int sl = 0; sl < lb.ns; ++sl) lb.listed[sl] = LaneV{};
+        return undo();
+      }
+    const bool vap_slot = sv < kLaneSlots;
+    for (int l = 0; l < kLanes; ++l) {
+      lane_o[l] = b.oindex(i + l, j, k), lane_c[l] = c + l;
+      const SweepWork::Derived& d0 = w->ring[r0 + l];
+      lb.mu[l] = d0.mu;
+      if (diffusion) {
+        PetscInt rl[6];
+        for (int q = 0; q < nf; ++q) rl[q] = rn[q] + l;
+        lb.dc[l] = diffusion_rate(d0, rl, nf);
+      } else {
+        lb.dc[l] = 0.0;
+      }
+      const int nl = static_cast<int>(na[l]);
+      const int grains = nl - (vap_slot && lb.listed[sv][l] > 0 ? 1 : 0);
+      flops += nl * (18.0 * nf + 45.0) + 10.0 + (advect ? 60.0 * grains : 0.0);
+    }
+    w->interface_cells += kLanes, w->lane_cells += kLanes, w->strip_cells += kLanes;
+    lb.lanes = kLanes;
+    flush();
+    return true;
+  };
+  int strip_skip = 0;  // cells of the last strip still to be visited (done)
   // The cell's work as a named lambda outside PetscCall: profiles then resolve its lines.
   auto visit = [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
+        if (strip_skip > 0) {  // emitted with the strip that began before it
+          --strip_skip;
+          return;
+        }
         const PetscInt r0 = w->ring_index(c);
         // Face neighbours' ring slots: the same plane's ±stride, or the next plane's same spot.
         // A cell off the domain's faces has all 2·dim at fixed offsets, in faces()' order.
@@ -391,7 +550,13 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
         // there) are marked in its lane of the batch's slots. Back to the list below where it
         // lists fewer than 2 (the scalar path's vapour and bulk kinds), or where the batch's
         // slots overflow even when empty.
-        if (lanes_on && batchable(i, j, k) && batch_cell(i, j, k, c, r0, rn, f, in_plane)) return;
+        if (lanes_on && batchable(i, j, k)) {
+          if (m.sweep_strips && inner && strip_batch(i, j, k, c, r0, rn, in_plane)) {
+            strip_skip = kLanes - 1;
+            return;
+          }
+          if (batch_cell(i, j, k, c, r0, rn, f, in_plane)) return;
+        }
         // The active list: the vapour where any of the 7 cells holds it, then the union of the
         // grains with a positive value there (ascending phase index 1 + id); pos_of[id] is a
         // listed grain's place in the list until the cell is done.

@@ -20,6 +20,7 @@ struct ModelParams {
   bool chem_by_presence = false;  // the solid's chemical rate goes to the grains by φ (§3.2)
   double ghost_support = 1e-3;    // a grain below this in a cell's stencil may not grow (§3.2)
   bool sweep_lanes = true;        // numerics: the sweep's interface cells 8 at a time (interface_lanes.hpp)
+  bool sweep_strips = true;       // numerics: runs of 8 along x batched from one gather (sweep.cpp)
   double chi = 0.126;         // ∂c/∂μ of the parabolic grand potentials
   double tau_s = 0.08;        // surface kinetic coefficient τ_αV
   double tau_gb = 8.0;        // grain-boundary kinetic coefficient τ_αβ

@@ -80,8 +80,9 @@ class SweepWork {
   PetscInt cur_first = 0;             // ghosted index of its first cell in the tile
   PetscInt tile_first = 0;            // offset in a plane of the tile's first ghosted row
   const Derived& at(PetscInt c) const { return ring[ring_index(c)]; }
-  // Interface cells the sweeps visited on this rank, and those of them computed in vector lanes.
-  double interface_cells = 0, lane_cells = 0;
+  // Interface cells the sweeps visited on this rank, those of them computed in vector lanes,
+  // and those of the lanes batched as strips along x (-sweep_strips).
+  double interface_cells = 0, lane_cells = 0, strip_cells = 0;
 };
 
 // A cell's stored phases (phases.hpp), φ_V and μ from the ring and the ghosted state (what the

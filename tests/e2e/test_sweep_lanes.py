@@ -1,7 +1,10 @@
 """The sweep's interface cells in vector lanes (-sweep_lanes, the default) give the run of the
 cell-by-cell path to round-off: the 51-grain packing under MDi (3D, advected, on 1 and 2 ranks)
 and two particles under MDi (2D). The run's closing lines say how many interface cells went
-through the lanes (with FMA the two paths differ by round-off; without, they agree to the bit)."""
+through the lanes (with FMA the two paths differ by round-off; without, they agree to the bit).
+Runs of interface cells along x batched as strips (-sweep_strips, the default) fill the lanes with
+what the cell-by-cell batching gathers; the batches differ in make-up, and the runs agree to
+round-off."""
 
 import os
 import re
@@ -23,16 +26,31 @@ cases = {
 }
 for name, (opts, keys) in cases.items():
     runs = {}
-    for lanes, n in (("false", 1), ("true", 1), ("true", 2)):
-        out = f"{scratch}/{name.replace(' ', '_')}_{lanes}_{n}"
-        p = common.run(exe, opts + ["-sweep_lanes", lanes], out, nprocs=n)
-        runs[(lanes, n)] = Run(out)
-        share = re.search(r"interface cells, ([0-9.]+) % of them in vector lanes", p.stdout)
-        expect(share is not None and (float(share.group(1)) > 50 if lanes == "true" else float(share.group(1)) == 0),
-               f"{name}: -sweep_lanes {lanes} ({n} rank): {share.group(1) if share else '?'} % of the interface cells in lanes")
-    ref = runs[("false", 1)]
+    for lanes, n, strips in (("false", 1, "true"), ("true", 1, "true"), ("true", 2, "true"), ("true", 1, "false")):
+        out = f"{scratch}/{name.replace(' ', '_')}_{lanes}_{n}_{strips}"
+        p = common.run(exe, opts + ["-sweep_lanes", lanes, "-sweep_strips", strips], out, nprocs=n)
+        runs[(lanes, n, strips)] = Run(out)
+        share = re.search(r"interface cells, ([0-9.]+) % of them in vector lanes of \d+ \(-sweep_lanes\), "
+                          r"([0-9.]+) % in strips", p.stdout)
+        in_lanes = float(share.group(1)) if share else -1
+        in_strips = float(share.group(2)) if share else -1
+        expect(share is not None and (in_lanes > 50 if lanes == "true" else in_lanes == 0),
+               f"{name}: -sweep_lanes {lanes} ({n} rank): {in_lanes} % of the interface cells in lanes")
+        used = lanes == "true" and strips == "true"
+        expect(in_strips > 20 if used else in_strips == 0,
+               f"{name}: -sweep_lanes {lanes} -sweep_strips {strips} ({n} rank): {in_strips} % in strips")
+    plain, strip = runs[("true", 1, "false")], runs[("true", 1, "true")]
+    for key in keys:
+        a, b = plain.series[key], strip.series[key]
+        rel = np.max(np.abs(a - b) / np.maximum(np.abs(a), 1e-300))
+        expect(len(a) == len(b) == 4 and rel <= 1e-10,
+               f"{name}: {key} with strips and cell by cell into the lanes, max rel diff {rel:.1e}")
+    fp, fs = plain.fields()[0], strip.fields()[0]
+    diff = max(float(np.max(np.abs(fp[k] - fs[k]))) for k in fp)
+    expect(diff <= 1e-10, f"{name}: final fields with strips and without, max abs diff {diff:.1e}")
+    ref = runs[("false", 1, "true")]
     for lanes, n in (("true", 1), ("true", 2)):
-        r = runs[(lanes, n)]
+        r = runs[(lanes, n, "true")]
         for key in keys:
             a, b = ref.series[key], r.series[key]
             rel = np.max(np.abs(a - b) / np.maximum(np.abs(a), 1e-300))
