@@ -243,10 +243,27 @@ class CellResponse {
       for (const int t : {1 + 4 * d, 3 + 4 * d})
         if (row[t] >= 0) cells[nc] = row[t], rings[nc] = w.ring_index(row[t]), ++nc;
     bool vapour = false;
+    const int na_last = na;
+    int last[kActive];
+    std::copy_n(active, na, last);
     na = positive_grains_of(w, u, dof, cells, rings, nc, pos_.data(), active, &vapour);
     for (int q = 0; q < na; ++q) pos_[static_cast<size_t>(active[q])] = q;
+    // The cell after the last one along x with the same active grains: its x rows −2, −1, 0, +1
+    // are the last cell's −1, 0, +1, +2 (all in the domain), only +2 is new.
+    const bool next_x = ijk[0] >= 2 && ijk[0] + 2 < g.N[0] && ijk[0] == last_ijk_[0] + 1 &&
+                        ijk[1] == last_ijk_[1] && ijk[2] == last_ijk_[2] && na == na_last &&
+                        std::equal(active, active + na, last);
+    for (int d = 0; d < 3; ++d) last_ijk_[d] = ijk[d];
+    int t0 = 0;
+    if (next_x) {
+      for (const int* mv : {kShift[0], kShift[1], kShift[2], kShift[3]}) {
+        std::copy_n(&tab_v_[static_cast<size_t>(mv[1]) * na], na, &tab_v_[static_cast<size_t>(mv[0]) * na]);
+        std::copy_n(&tab_h_[static_cast<size_t>(mv[1]) * na], na, &tab_h_[static_cast<size_t>(mv[0]) * na]);
+      }
+      t0 = 4;
+    }
     // Their φ and h at the 13 rows (h from the row's sums, as the ring's fill derives it).
-    for (int t = 0; t < 13; ++t) {
+    for (int t = t0; t < 13; ++t) {
       if (row[t] < 0) continue;
       double* qv = &tab_v_[static_cast<size_t>(t) * na];
       double* qh = &tab_h_[static_cast<size_t>(t) * na];
@@ -289,6 +306,10 @@ class CellResponse {
 
  private:
   PetscInt row_[13];
+  PetscInt last_ijk_[3] = {-10, -10, -10};  // the last computed cell
+  // The x rows' shift to the next cell along x, in an order that reads each row before it is
+  // overwritten: {to, from} = x−2 ← x−1, x−1 ← 0, 0 ← x+1, x+1 ← x+2.
+  static constexpr int kShift[4][2] = {{2, 1}, {1, 0}, {0, 3}, {3, 4}};
   std::vector<int> pos_;  // grain id → active index of the last computed cell, −1 elsewhere
   std::vector<double> tab_v_, tab_h_;
   ListedFaces faces_;
