@@ -231,18 +231,20 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
       }
     }
   };
+  // The batch's slot of a phase, made (0 at every row, listed nowhere) where it has none;
+  // kLaneSlots where the slots are full.
+  auto slot = [&](int phase) {
+    int s = slot_of[phase];
+    if (s == kLaneSlots && lb.ns < kLaneSlots) {
+      s = slot_of[phase] = lb.ns++;
+      lb.phase[s] = phase;
+      lb.listed[s] = LaneV{};
+      for (int t = 0; t < 13; ++t) lb.v[t][s] = LaneV{};
+    }
+    return s;
+  };
   auto mark_gather = [&](int l, const PetscInt* ring_of, const PetscInt* cell_of, int ncells, int* na) {
     const int ns0 = lb.ns;
-    auto slot = [&](int phase) {
-      int s = slot_of[phase];
-      if (s == kLaneSlots && lb.ns < kLaneSlots) {
-        s = slot_of[phase] = lb.ns++;
-        lb.phase[s] = phase;
-        lb.listed[s] = LaneV{};
-        for (int t = 0; t < 13; ++t) lb.v[t][s] = LaneV{};
-      }
-      return s;
-    };
     // The slots the cell lists, as bits (in a register: no store-to-load chain through
     // lb.listed per entry); written to lb.listed once the walk succeeds.
     unsigned listed = 0;
@@ -365,19 +367,9 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
     auto ring_row = [&](int d, int off) {
       return d == od ? w->plane_base[w->cur_plane + off] + in_plane : r0 + off * st.stride(d);
     };
-    // A new slot is 0 at every row and strip position: a phase met at a cell before the one
-    // that creates its slot is not positive there (batch_cell's rule).
-    auto slot = [&](int phase) {
-      int sl = slot_of[phase];
-      if (sl == kLaneSlots && lb.ns < kLaneSlots) {
-        sl = slot_of[phase] = lb.ns++;
-        lb.phase[sl] = phase;
-        lb.listed[sl] = LaneV{};
-        for (int t = 0; t < 13; ++t) lb.v[t][sl] = LaneV{};
-        for (int p = 0; p < kStrip; ++p) xs_v[sl][p] = 0.0;
-      }
-      return sl;
-    };
+    // Every slot is 0 at every strip position until written: a phase met at a cell before the
+    // one that makes its slot is not positive there (batch_cell's rule).
+    __builtin_memset(xs_v, 0, sizeof xs_v);
     auto undo = [&]() {
       for (int sl = 0; sl < lb.ns; ++sl) slot_of[lb.phase[sl]] = kLaneSlots;
       lb.ns = 0;

@@ -39,24 +39,15 @@ for name, (opts, keys) in cases.items():
         used = lanes == "true" and strips == "true"
         expect(in_strips > 20 if used else in_strips == 0,
                f"{name}: -sweep_lanes {lanes} -sweep_strips {strips} ({n} rank): {in_strips} % in strips")
-    plain, strip = runs[("true", 1, "false")], runs[("true", 1, "true")]
-    for key in keys:
-        a, b = plain.series[key], strip.series[key]
-        rel = np.max(np.abs(a - b) / np.maximum(np.abs(a), 1e-300))
-        expect(len(a) == len(b) == 4 and rel <= 1e-10,
-               f"{name}: {key} with strips and cell by cell into the lanes, max rel diff {rel:.1e}")
-    fp, fs = plain.fields()[0], strip.fields()[0]
-    diff = max(float(np.max(np.abs(fp[k] - fs[k]))) for k in fp)
-    expect(diff <= 1e-10, f"{name}: final fields with strips and without, max abs diff {diff:.1e}")
-    ref = runs[("false", 1, "true")]
-    for lanes, n in (("true", 1), ("true", 2)):
-        r = runs[(lanes, n, "true")]
+    def agree(a_run, b_run, what):
         for key in keys:
-            a, b = ref.series[key], r.series[key]
+            a, b = a_run.series[key], b_run.series[key]
             rel = np.max(np.abs(a - b) / np.maximum(np.abs(a), 1e-300))
-            expect(len(a) == len(b) == 4 and rel <= 1e-10,
-                   f"{name}: {key} with lanes ({n} rank) and one by one, max rel diff {rel:.1e}")
-        fa, fb = ref.fields()[0], r.fields()[0]
+            expect(len(a) == len(b) == 4 and rel <= 1e-10, f"{name}: {key} {what}, max rel diff {rel:.1e}")
+        fa, fb = a_run.fields()[0], b_run.fields()[0]
         diff = max(float(np.max(np.abs(fa[k] - fb[k]))) for k in fa)
-        expect(diff <= 1e-10, f"{name}: final fields with lanes ({n} rank) and one by one, max abs diff {diff:.1e}")
+        expect(diff <= 1e-10, f"{name}: final fields {what}, max abs diff {diff:.1e}")
+    agree(runs[("true", 1, "false")], runs[("true", 1, "true")], "with strips and cell by cell into the lanes")
+    for n in (1, 2):
+        agree(runs[("false", 1, "true")], runs[("true", n, "true")], f"with lanes ({n} rank) and one by one")
 common.finish()
