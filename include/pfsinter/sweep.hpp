@@ -4,8 +4,9 @@
 // Per cell the work follows the phases present: the active list (the grains with a positive
 // value at the cell or a face neighbour, phases.hpp, and the vapour where any holds it), the forces in O(na) per face (model.hpp, listed_forces), λ, τ, the
 // solid flux and the advection; interior interface cells go 8 at a time through the vector lanes
-// of interface_lanes.hpp (-sweep_lanes). A cell whose stencil holds the vapour only does nothing (all
-// its rates are exactly zero); one grain without vapour only diffuses μ. What neighbours need
+// of interface_lanes.hpp (-sweep_lanes), a run of 8 along x as one strip (-sweep_strips). A
+// cell whose stencil holds the vapour only does nothing (all its rates are exactly zero); one
+// grain without vapour only diffuses μ. What neighbours need
 // of each other (φ_V, μ, M, the sums of h) lives in a ring of
 // 2w + 1 planes of derived values (w = the stencil width), filled once per plane, instead of a
 // field-sized cache.
