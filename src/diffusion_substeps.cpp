@@ -92,6 +92,43 @@ RowKernel row_kernel(int flags) {
 
 }  // namespace
 
+PetscErrorCode DiffusionSubsteps::open_start(const Grid& g, double** mob, double** mu) {
+  PetscFunctionBeginUser;
+  Box b;
+  PetscCall(grid_box(g, &b));
+  mu0_.resize(static_cast<size_t>(b.owned_cells()));
+  PetscCall(VecGetArray(mu_, &open_));
+  *mob = open_;
+  *mu = mu0_.data();
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DiffusionSubsteps::close_start() {
+  PetscFunctionBeginUser;
+  PetscCall(VecRestoreArray(mu_, &open_));
+  open_ = nullptr;
+  PetscFunctionReturn(0);
+}
+
+PetscErrorCode DiffusionSubsteps::fill_start(const Grid& g, const ModelParams& m, Vec U) {
+  PetscFunctionBeginUser;
+  double *mob, *mu;
+  PetscCall(open_start(g, &mob, &mu));
+  const PetscScalar* u;
+  PetscCall(VecGetArrayRead(U, &u));
+  const int dof = g.dof();
+  const PetscInt owned = static_cast<PetscInt>(mu0_.size());
+  for (PetscInt o = 0; o < owned; ++o) {
+    SweepWork::Derived d;
+    derive_stored(g, m, u + o * dof, &d);
+    mob[o] = d.mob;
+    mu[o] = d.mu;
+  }
+  PetscCall(VecRestoreArrayRead(U, &u));
+  PetscCall(close_start());
+  PetscFunctionReturn(0);
+}
+
 PetscErrorCode DiffusionSubsteps::apply(const Grid& g, const ModelParams& m, Vec U, double dt,
                                         int n, double* nonfinite) {
   PetscFunctionBeginUser;
@@ -100,19 +137,11 @@ PetscErrorCode DiffusionSubsteps::apply(const Grid& g, const ModelParams& m, Vec
   const int dof = g.dof();
   PetscScalar* u;
   PetscScalar* a;
-  // M of every owned cell from the state the phase step wrote, ghosted once (φ is fixed over
-  // the substeps, so M is); then μ, the one field a substep changes and exchanges.
-  PetscCall(VecGetArray(U, &u));
+  // M of the start (φ is fixed over the substeps, so M is) ghosted once; then μ, the one field
+  // a substep changes and exchanges.
   const PetscInt owned = b.owned_cells();
-  mu0_.resize(static_cast<size_t>(owned));
-  PetscCall(VecGetArray(mu_, &a));
-  for (PetscInt o = 0; o < owned; ++o) {
-    SweepWork::Derived d;
-    derive_stored(g, m, u + o * dof, &d);
-    a[o] = d.mob;
-    mu0_[static_cast<size_t>(o)] = d.mu;
-  }
-  PetscCall(VecRestoreArray(mu_, &a));
+  PetscCheck(static_cast<PetscInt>(mu0_.size()) == owned && !open_, PetscObjectComm((PetscObject)g.da),
+             PETSC_ERR_ORDER, "DiffusionSubsteps::apply without a closed start");
   PetscCall(DMGlobalToLocal(da_, mu_, INSERT_VALUES, mobloc_));
   PetscCall(VecGetArray(mu_, &a));
   for (PetscInt o = 0; o < owned; ++o) a[o] = mu0_[static_cast<size_t>(o)];
@@ -139,6 +168,7 @@ PetscErrorCode DiffusionSubsteps::apply(const Grid& g, const ModelParams& m, Vec
   }
   PetscCall(VecRestoreArrayRead(mobloc_, &mob));
   // c moves with μ (h_S fixed): one write of the state per step, not per substep.
+  PetscCall(VecGetArray(U, &u));
   PetscCall(VecGetArray(mu_, &a));
   for (PetscInt o = 0; o < owned; ++o) {
     double& cc = u[o * dof + g.conc()];

@@ -134,8 +134,11 @@ PetscErrorCode fused_step_callback(TS ts, Vec U, double dt, void* ctx) {
   }
   const AdvectionField* adv = (s->motion && s->motion->moves()) ? &s->motion->field() : nullptr;
   const bool split = s->substeps.active();
+  NewStateFields start;  // the substeps' M and μ, from the step's own cells
+  if (split) PetscCall(s->substeps.open_start(*s->grid, &start.mob, &start.mu));
   PetscCall(fused_euler_step(*s->grid, s->model, s->Uloc, U, dt, &s->work.sweep, adv, x, &s->trial,
-                             !split));
+                             !split, start));
+  if (split) PetscCall(s->substeps.close_start());
   if (split && s->trial.nonfinite == 0) {
     // The diffusion over the same step, in substeps within the new state's limit.
     const int n = diffusion_substep_count(dt, diffusion_limit(*s->grid, s->trial.max_mob_over_chi),

@@ -765,7 +765,7 @@ PetscErrorCode rhs_sweep(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, S
 
 PetscErrorCode fused_euler_step(const Grid& g, const ModelParams& m, Vec Uloc, Vec U, double dt,
                                 SweepWork* w, const AdvectionField* adv, const SweepExtras& x,
-                                StepReductions* out, bool diffusion) {
+                                StepReductions* out, bool diffusion, const NewStateFields& fields) {
   PetscFunctionBeginUser;
   const PetscScalar* u;
   PetscScalar* un;
@@ -777,16 +777,31 @@ PetscErrorCode fused_euler_step(const Grid& g, const ModelParams& m, Vec Uloc, V
   double max_mob = 0;
   std::vector<double> nv(1 + 7 * static_cast<size_t>(nmax));
   std::vector<int> nl(1 + 7 * static_cast<size_t>(nmax));
+  const bool keep = fields.mob != nullptr;
+  // M and μ of the new state of owned cell o, just written (NewStateFields).
+  auto keep_cell = [&](PetscInt o, const PetscScalar* cell) {
+    SweepWork::Derived d;
+    derive_stored(g, m, cell, &d);
+    fields.mob[o] = d.mob, fields.mu[o] = d.mu;
+  };
   PetscCall(sweep(g, m, u, w, adv, diffusion, x, [&](PetscInt o, PetscInt c, const CellRates& cr) {
     PetscScalar* cell = un + o * dof;
     const double* old = u + c * dof;
-    if (cr.kind == CellKind::Vapour) return;  // nothing changes, M = 0
+    if (cr.kind == CellKind::Vapour) {  // nothing changes, M = 0: the start's derived values
+      if (keep) {
+        const SweepWork::Derived& d0 = w->ring[w->ring_index(c)];
+        fields.mob[o] = d0.mob, fields.mu[o] = d0.mu;
+      }
+      return;
+    }
     const double cnew = old[g.conc()] + dt * cr.dc;
     if (!std::isfinite(cnew)) r.nonfinite += 1;
     cell[g.conc()] = cnew;
     if (cr.kind == CellKind::Bulk) {
-      // φ unchanged: M is the one of the start of the step; one phase: no phase limit.
-      max_mob = std::max(max_mob, w->ring[w->ring_index(c)].mob);
+      // φ unchanged: M and h_S are the ones of the start of the step; one phase: no phase limit.
+      const SweepWork::Derived& d0 = w->ring[w->ring_index(c)];
+      max_mob = std::max(max_mob, d0.mob);
+      if (keep) fields.mob[o] = d0.mob, fields.mu[o] = model::mu_from_c(m, cnew, d0.hs);
       return;
     }
     // New values of the listed grains (cr.vals holds each at the cell, 0 where not stored).
@@ -830,6 +845,7 @@ PetscErrorCode fused_euler_step(const Grid& g, const ModelParams& m, Vec Uloc, V
       for (int a = 0; a < nz; ++a) nv[a] *= total / kept;
     }
     write_cell(g, cell, nl.data(), nv.data(), nz);
+    if (keep) keep_cell(o, cell);
     // The new state's reductions, from its non-zero phases exactly as the next fill sees them.
     double vs = 0;
     for (int e = 0; e < nz; ++e) vs += nv[e];
@@ -866,6 +882,7 @@ PetscErrorCode fused_euler_step(const Grid& g, const ModelParams& m, Vec Uloc, V
         nl[nz] = lb.phase[s] - 1, nv[nz++] = up.nv[s][l];
       }
       write_cell(g, cell, nl.data(), nv.data(), nz);
+      if (keep) keep_cell(o[l], cell);
       max_mob = std::max(max_mob, up.mob[l]);
       r.min_tau_over_gamma = std::min(r.min_tau_over_gamma, up.tau_gamma[l]);
     }

@@ -35,8 +35,15 @@ class DiffusionSubsteps {
   // A 1-dof DMDA of g's layout: μ global and ghosted, M ghosted.
   PetscErrorCode setup(const Grid& g);
   PetscErrorCode destroy();
-  // c of U advanced by ∇·(M∇μ) over dt in n substeps, φ fixed; `nonfinite` gets the cells
-  // whose new c is not finite (global). Collective.
+  // The start of the substeps: M and μ of every owned cell of U (owned order). The fused step
+  // writes them as it writes each cell of the new state (open_start: M into the global μ
+  // vector's array until close_start, μ into mu0), so apply() reads no phase of U;
+  // fill_start derives them from U itself (a pass over the state: tests, references).
+  PetscErrorCode open_start(const Grid& g, double** mob, double** mu);
+  PetscErrorCode close_start();
+  PetscErrorCode fill_start(const Grid& g, const ModelParams& m, Vec U);
+  // c of U advanced by ∇·(M∇μ) over dt in n substeps from the start filled for U, φ fixed;
+  // `nonfinite` gets the cells whose new c is not finite (global). Collective.
   PetscErrorCode apply(const Grid& g, const ModelParams& m, Vec U, double dt, int n,
                        double* nonfinite);
   bool active() const { return da_ != nullptr; }
@@ -45,6 +52,7 @@ class DiffusionSubsteps {
   DM da_ = nullptr;
   Vec mu_ = nullptr, muloc_ = nullptr, mobloc_ = nullptr;
   std::vector<double> mu0_;  // μ of the owned cells before the substeps (c moves by χ Δμ)
+  PetscScalar* open_ = nullptr;  // mu_'s array between open_start and close_start
 };
 
 }  // namespace pfs

@@ -190,6 +190,14 @@ struct SweepExtras {
 PetscErrorCode rhs_sweep(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, SweepWork* w,
                          const AdvectionField* adv, bool diffusion, const SweepExtras& x = {});
 
+// Where fused_euler_step writes M and μ of every owned cell of the new state (owned order;
+// nullptr: nowhere), as derive_stored finds them: the start of the diffusion substeps
+// (diffusion_substeps.hpp), from the cells while they are in cache instead of a pass over U.
+struct NewStateFields {
+  double* mob = nullptr;
+  double* mu = nullptr;
+};
+
 // One explicit Euler step: U ← P(Uloc + Δt F(Uloc)) on the owned cells, P the simplex
 // projection; the cell's new list is its active list's grains with a positive value (at most
 // N_max: the smallest beyond are dropped, their amount counted in StepReductions). Uloc must hold U with its ghosts and is not changed, so U can be restored
@@ -197,7 +205,8 @@ PetscErrorCode rhs_sweep(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, S
 // only its advective part (-diffusion_substeps: diffusion_substeps.hpp adds the rest).
 PetscErrorCode fused_euler_step(const Grid& g, const ModelParams& m, Vec Uloc, Vec U, double dt,
                                 SweepWork* w, const AdvectionField* adv, const SweepExtras& x,
-                                StepReductions* out, bool diffusion = true);
+                                StepReductions* out, bool diffusion = true,
+                                const NewStateFields& fields = {});
 
 // U ← the owned part of Uloc: undoes a fused step.
 PetscErrorCode fused_restore(const Grid& g, Vec Uloc, Vec U);

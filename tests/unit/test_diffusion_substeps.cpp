@@ -3,6 +3,7 @@
 // grain (exact), and ∫c with φ untouched.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -61,6 +62,7 @@ TEST(DiffusionSubsteps, OneSubstepIsTheSweepsDiffusion) {
   ASSERT_EQ(sub.setup(r.g), 0);
   const double dt = 2e-4;
   double bad = -1;
+  ASSERT_EQ(sub.fill_start(r.g, r.m, r.U), 0);
   ASSERT_EQ(sub.apply(r.g, r.m, r.U, dt, 1, &bad), 0);
   EXPECT_EQ(bad, 0.0);
   const std::vector<double> after = r.values();
@@ -94,6 +96,7 @@ TEST(DiffusionSubsteps, BulkGrainFollowsTheDiscreteHeatEquation) {
   DiffusionSubsteps sub;
   ASSERT_EQ(sub.setup(r.g), 0);
   double bad = -1;
+  ASSERT_EQ(sub.fill_start(r.g, r.m, r.U), 0);
   ASSERT_EQ(sub.apply(r.g, r.m, r.U, n * tau, n, &bad), 0);
   const std::vector<double> after = r.values();
   const double factor = std::pow(1.0 - tau * D * lambda, n);
@@ -134,6 +137,7 @@ TEST(DiffusionSubsteps, KeepsTheAmountAndFlattensMu) {
   DiffusionSubsteps sub;
   ASSERT_EQ(sub.setup(r.g), 0);
   double bad = -1;
+  ASSERT_EQ(sub.fill_start(r.g, r.m, r.U), 0);
   ASSERT_EQ(sub.apply(r.g, r.m, r.U, 40 * limit, 40, &bad), 0);
   const Stats s1 = stats(r.values());
   const double sum0 = s0.sum, sum1 = s1.sum, lo0 = s0.lo, lo1 = s1.lo, hi0 = s0.hi, hi1 = s1.hi;
@@ -142,4 +146,73 @@ TEST(DiffusionSubsteps, KeepsTheAmountAndFlattensMu) {
   EXPECT_LE(hi1, hi0 + 1e-14);
   EXPECT_LT(hi1 - lo1, 0.9 * (hi0 - lo0)) << "40 substeps at the limit must flatten mu";
   sub.destroy();
+}
+
+// The start the fused step writes as it writes each cell (NewStateFields) is the one a pass over
+// its new state derives, bit for bit, at vapour, bulk and interface cells, in lanes and strips
+// and cell by cell, with c's diffusion in the step or not: a 3D box with two touching spheres and a third grain at their neck.
+TEST(DiffusionSubsteps, TheFusedStepsStartIsItsNewStatesOwn) {
+  Grid g;
+  const PetscInt n[3] = {24, 16, 16};
+  ASSERT_EQ(grid_create(PETSC_COMM_SELF, 3, n, 3, 3, 0.25, 2, &g), 0);
+  Vec U, Ul;
+  DMCreateGlobalVector(g.da, &U);
+  DMCreateLocalVector(g.da, &Ul);
+  ModelParams m;
+  const double centre[3][3] = {{6, 8, 8}, {17, 8, 8}, {11.5, 8, 13}}, radius[3] = {6, 6, 3};
+  PetscScalar* u;
+  VecGetArray(U, &u);
+  const int dof = g.dof();
+  for (PetscInt k = 0; k < n[2]; ++k)
+    for (PetscInt j = 0; j < n[1]; ++j)
+      for (PetscInt i = 0; i < n[0]; ++i) {
+        double v[3], sum = 0;
+        int ids[3], ns = 0;
+        for (int a = 0; a < 3; ++a) {
+          const double d = std::sqrt((i - centre[a][0]) * (i - centre[a][0]) + (j - centre[a][1]) * (j - centre[a][1]) +
+                                     (k - centre[a][2]) * (k - centre[a][2]));
+          const double p = std::min(1.0, std::max(0.0, 0.5 - (d - radius[a]) / 3.0));  // 1 inside
+          if (p > 1e-3) ids[ns] = a, v[ns++] = p, sum += p;
+        }
+        for (int e = 0; e < ns && sum > 1; ++e) v[e] /= sum;  // on the simplex
+        PetscScalar* cell = u + ((k * n[1] + j) * n[0] + i) * dof;
+        write_cell(g, cell, ids, v, ns);
+        cell[g.conc()] = (sum > 1 ? 1.0 : sum) * (1.0 + 0.01 * std::sin(0.9 * i + 0.4 * j));
+      }
+  VecRestoreArray(U, &u);
+  for (const int config : {0, 1, 2, 3}) {  // strips on / off, with the diffusion of c or without
+    const bool strips = config < 2, diffusion = config % 2 == 0;
+    m.sweep_strips = strips;
+    Vec V;
+    VecDuplicate(U, &V);
+    VecCopy(U, V);
+    DMGlobalToLocal(g.da, V, INSERT_VALUES, Ul);
+    const size_t cells = static_cast<size_t>(n[0] * n[1] * n[2]);
+    std::vector<double> mob(cells, -1.0), mu(cells, -1.0);
+    NewStateFields fields;
+    fields.mob = mob.data(), fields.mu = mu.data();
+    SweepWork w;
+    StepReductions r;
+    ASSERT_EQ(fused_euler_step(g, m, Ul, V, 1e-4, &w, nullptr, SweepExtras{}, &r, diffusion, fields), 0);
+    EXPECT_EQ(r.nonfinite, 0.0);
+    EXPECT_GT(w.lane_cells, 8.0) << "the box must fill lane batches";
+    if (strips) EXPECT_GT(w.strip_cells, 8.0) << "and strips";
+    const PetscScalar* v;
+    VecGetArrayRead(V, &v);
+    int vapour = 0, bulk = 0;
+    for (size_t o = 0; o < cells; ++o) {
+      SweepWork::Derived d;
+      derive_stored(g, m, v + o * dof, &d);
+      EXPECT_EQ(mob[o], d.mob) << "cell " << o;
+      EXPECT_EQ(mu[o], d.mu) << "cell " << o;
+      vapour += d.n == 0, bulk += d.n == 1 && d.phi_v == 0;
+    }
+    VecRestoreArrayRead(V, &v);
+    EXPECT_GT(vapour, 100);
+    EXPECT_GT(bulk, 100);
+    VecDestroy(&V);
+  }
+  VecDestroy(&Ul);
+  VecDestroy(&U);
+  grid_destroy(&g);
 }
