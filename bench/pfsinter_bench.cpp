@@ -303,8 +303,10 @@ int cmd_fused(const std::string& file, int reps) {
   return 0;
 }
 
-// -diffusion_substeps' parts on a packing (DO, best of `reps`): the fused sweep with and without
-// its diffusion, and the sub-cycled diffusion (4 substeps) alone, per cell.
+// -diffusion_substeps' parts on a packing (DO, best of `reps`): the fused sweep with its
+// diffusion, and the split step (the sweep without it, then 4 substeps) two ways, alternated:
+// the substeps' start (M, μ of each new cell) written by the sweep as the stepper runs it, or
+// derived by a pass over the new state (fill_start); and one substep alone, per cell.
 int cmd_substeps(const std::string& file, int reps) {
   Params p;
   Scene s;
@@ -315,30 +317,41 @@ int cmd_substeps(const std::string& file, int reps) {
   StepReductions r;
   DiffusionSubsteps sub;
   if (sub.setup(st.g)) return 2;
-  double best_with = 1e300, best_without = 1e300, best_sub = 1e300, best_one = 1e300, bad = 0;
+  double best_with = 1e300, best_kept = 1e300, best_pass = 1e300, best_one = 1e300, bad = 0;
   const int n = 4;
+  NewStateFields start;
   for (int i = 0; i < reps; ++i) {
     DMGlobalToLocal(st.g.da, st.U, INSERT_VALUES, st.Uloc);
-    double t0 = now();
+    const double t0 = now();
     fused_euler_step(st.g, p.model, st.Uloc, st.U, 1e-12, &w, nullptr, SweepExtras{}, &r, true);
     const double t1 = now();
-    fused_euler_step(st.g, p.model, st.Uloc, st.U, 1e-12, &w, nullptr, SweepExtras{}, &r, false);
+    DMGlobalToLocal(st.g.da, st.U, INSERT_VALUES, st.Uloc);
     const double t2 = now();
+    sub.open_start(st.g, &start.mob, &start.mu);
+    fused_euler_step(st.g, p.model, st.Uloc, st.U, 1e-12, &w, nullptr, SweepExtras{}, &r, false, start);
+    sub.close_start();
     sub.apply(st.g, p.model, st.U, 1e-12, n, &bad);
     const double t3 = now();
+    DMGlobalToLocal(st.g.da, st.U, INSERT_VALUES, st.Uloc);
+    const double t4 = now();
+    fused_euler_step(st.g, p.model, st.Uloc, st.U, 1e-12, &w, nullptr, SweepExtras{}, &r, false);
+    sub.fill_start(st.g, p.model, st.U);
+    sub.apply(st.g, p.model, st.U, 1e-12, n, &bad);
+    const double t5 = now();
     sub.apply(st.g, p.model, st.U, 1e-12, 1, &bad);
-    best_one = std::min(best_one, now() - t3);
+    const double t6 = now();
     best_with = std::min(best_with, t1 - t0);
-    best_without = std::min(best_without, t2 - t1);
-    best_sub = std::min(best_sub, t3 - t2);
+    best_kept = std::min(best_kept, t3 - t2);
+    best_pass = std::min(best_pass, t5 - t4);
+    best_one = std::min(best_one, t6 - t5);
   }
   sub.destroy();
   const double per = 1e9 * nranks / cells_of(s);
   PetscPrintf(comm,
-              "substeps ranks=%d N_max=%d ns/cell/rank: fused sweep %.2f, without its diffusion "
-              "%.2f, %d diffusion substeps %.2f (the (mu, M) fill %.2f, a substep %.2f)\n",
-              nranks, nmax, best_with * per, best_without * per, n, best_sub * per,
-              (best_one - (best_sub - best_one) / (n - 1)) * per, (best_sub - best_one) / (n - 1) * per);
+              "substeps ranks=%d N_max=%d ns/cell/rank: fused sweep %.2f; the sweep without its "
+              "diffusion and %d substeps: the start written by the sweep %.2f, derived by a pass "
+              "%.2f; one substep from its start %.2f\n",
+              nranks, nmax, best_with * per, n, best_kept * per, best_pass * per, best_one * per);
   return 0;
 }
 

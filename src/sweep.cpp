@@ -778,20 +778,18 @@ PetscErrorCode fused_euler_step(const Grid& g, const ModelParams& m, Vec Uloc, V
   std::vector<double> nv(1 + 7 * static_cast<size_t>(nmax));
   std::vector<int> nl(1 + 7 * static_cast<size_t>(nmax));
   const bool keep = fields.mob != nullptr;
-  // M and μ of the new state of owned cell o, just written (NewStateFields).
-  auto keep_cell = [&](PetscInt o, const PetscScalar* cell) {
+  // M and μ of the new state of owned cell o, just written with nz entries (NewStateFields):
+  // derive_stored without decoding the ids it needs not.
+  auto keep_cell = [&](PetscInt o, const PetscScalar* cell, int nz) {
     SweepWork::Derived d;
-    derive_stored(g, m, cell, &d);
+    derive_entries(g, m, cell, nz, &d, nullptr);
     fields.mob[o] = d.mob, fields.mu[o] = d.mu;
   };
   PetscCall(sweep(g, m, u, w, adv, diffusion, x, [&](PetscInt o, PetscInt c, const CellRates& cr) {
     PetscScalar* cell = un + o * dof;
     const double* old = u + c * dof;
-    if (cr.kind == CellKind::Vapour) {  // nothing changes, M = 0: the start's derived values
-      if (keep) {
-        const SweepWork::Derived& d0 = w->ring[w->ring_index(c)];
-        fields.mob[o] = d0.mob, fields.mu[o] = d0.mu;
-      }
+    if (cr.kind == CellKind::Vapour) {  // nothing changes, M = 0 (no entry: h_S = 0)
+      if (keep) fields.mob[o] = 0.0, fields.mu[o] = model::mu_from_c(m, old[g.conc()], 0.0);
       return;
     }
     const double cnew = old[g.conc()] + dt * cr.dc;
@@ -845,7 +843,7 @@ PetscErrorCode fused_euler_step(const Grid& g, const ModelParams& m, Vec Uloc, V
       for (int a = 0; a < nz; ++a) nv[a] *= total / kept;
     }
     write_cell(g, cell, nl.data(), nv.data(), nz);
-    if (keep) keep_cell(o, cell);
+    if (keep) keep_cell(o, cell, nz);
     // The new state's reductions, from its non-zero phases exactly as the next fill sees them.
     double vs = 0;
     for (int e = 0; e < nz; ++e) vs += nv[e];
@@ -882,7 +880,7 @@ PetscErrorCode fused_euler_step(const Grid& g, const ModelParams& m, Vec Uloc, V
         nl[nz] = lb.phase[s] - 1, nv[nz++] = up.nv[s][l];
       }
       write_cell(g, cell, nl.data(), nv.data(), nz);
-      if (keep) keep_cell(o[l], cell);
+      if (keep) keep_cell(o[l], cell, nz);
       max_mob = std::max(max_mob, up.mob[l]);
       r.min_tau_over_gamma = std::min(r.min_tau_over_gamma, up.tau_gamma[l]);
     }
