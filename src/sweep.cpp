@@ -788,8 +788,8 @@ PetscErrorCode fused_euler_step(const Grid& g, const ModelParams& m, Vec Uloc, V
   PetscCall(sweep(g, m, u, w, adv, diffusion, x, [&](PetscInt o, PetscInt c, const CellRates& cr) {
     PetscScalar* cell = un + o * dof;
     const double* old = u + c * dof;
-    if (cr.kind == CellKind::Vapour) {  // nothing changes, M = 0 (no entry: h_S = 0)
-      if (keep) fields.mob[o] = 0.0, fields.mu[o] = model::mu_from_c(m, old[g.conc()], 0.0);
+    if (cr.kind == CellKind::Vapour) {  // nothing changes, M = 0: the ring's values are the new state's
+      if (keep) fields.mob[o] = w->at(c).mob, fields.mu[o] = w->at(c).mu;
       return;
     }
     const double cnew = old[g.conc()] + dt * cr.dc;
@@ -797,7 +797,7 @@ PetscErrorCode fused_euler_step(const Grid& g, const ModelParams& m, Vec Uloc, V
     cell[g.conc()] = cnew;
     if (cr.kind == CellKind::Bulk) {
       // φ unchanged: M and h_S are the ones of the start of the step; one phase: no phase limit.
-      const SweepWork::Derived& d0 = w->ring[w->ring_index(c)];
+      const SweepWork::Derived& d0 = w->at(c);
       max_mob = std::max(max_mob, d0.mob);
       if (keep) fields.mob[o] = d0.mob, fields.mu[o] = model::mu_from_c(m, cnew, d0.hs);
       return;
