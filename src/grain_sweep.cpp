@@ -337,18 +337,12 @@ PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
   CellResponse cr(response ? N : 0);
   const Stencil st(g, b);
   CellPhases ph;
-  PetscCall(for_each_owned_cell(g, m, u, b, w, [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c) {
-    const SweepWork::Derived& dc = w->at(c);
-    if (dc.cls == SweepWork::Derived::kVapourOnly) return;
+  // A cell that stores more than one phase, or one with vapour.
+  auto mixed_cell = [&](PetscInt i, PetscInt j, PetscInt k, PetscInt c, const SweepWork::Derived& dc) {
     const Vec3 x = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
     auto moment = [&](int grain, double v) {
       add_moment(out->moments.data() + 4 * static_cast<size_t>(grain), v, dv, x);
     };
-    // One grain without vapour: its moment only (no surface weight, no pair).
-    if (dc.cls != SweepWork::Derived::kMixed) {
-      if (spec.moments) moment(dc.cls, u[c * dof + g.value(0)]);
-      return;
-    }
     positive_phases(*w, c, u, dof, &ph);
     if (ph.n == 0) return;  // vapour only
     if (spec.moments)
@@ -404,6 +398,24 @@ PetscErrorCode grain_sweep(const Grid& g, const ModelParams& m, Vec Uloc, SweepW
             out->advmu[6 * g2 + 3 + d] -= diff * dv;
           }
         }
+  };
+  // Row by row on the ring's classes: a vapour cell adds nothing, a cell that stores one grain
+  // alone without vapour its moment only (no surface weight, no pair).
+  PetscCall(for_each_owned_row(g, m, u, b, w, [&](PetscInt j, PetscInt k, PetscInt c_first) {
+    const PetscInt r0 = w->ring_index(c_first);
+    const int* cls = w->cls.data() + r0;
+    for (PetscInt a = 0; a < b.xm[0]; ++a) {
+      if (cls[a] == SweepWork::Derived::kVapourOnly) continue;
+      const PetscInt i = b.xs[0] + a, c = c_first + a;
+      if (cls[a] != SweepWork::Derived::kMixed) {
+        if (spec.moments) {
+          const Vec3 x = {g.x(0, i), g.x(1, j), g.dim == 3 ? g.x(2, k) : 0.0};
+          add_moment(out->moments.data() + 4 * static_cast<size_t>(cls[a]), u[c * dof + g.value(0)], dv, x);
+        }
+        continue;
+      }
+      mixed_cell(i, j, k, c, w->ring[r0 + a]);
+    }
   }));
   PetscCall(VecRestoreArrayRead(Uloc, &u));
   MPI_Comm comm = PetscObjectComm((PetscObject)g.da);

@@ -23,6 +23,7 @@ void SweepWork::resize(const Grid& g, const Box& b, PetscInt rows) {
   tile_first = 0;
   const size_t n = static_cast<size_t>(planes) * static_cast<size_t>(plane_size);
   if (ring.size() < n) ring.assign(n, Derived{});
+  if (cls.size() < n) cls.assign(n, Derived::kMixed);
   nmax = g.nmax;
   if (ids.size() < n * nmax) ids.assign(n * nmax, 0);
   plane_base.resize(b.gm[outer]);
@@ -91,11 +92,12 @@ void derive_stored(const Grid& g, const ModelParams& m, const PetscScalar* uc, S
 }
 
 namespace {
-inline void fill_one(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d, int* id) {
+inline void fill_one(const Grid& g, const ModelParams& m, const PetscScalar* uc, SweepWork::Derived* d, int* id,
+                     int* cls) {
   d->n = read_ids(g, uc, id);
   derive_entries(g, m, uc, d->n, d, nullptr);
-  d->cls = d->n == 0 ? SweepWork::Derived::kVapourOnly
-                     : (d->n == 1 && d->phi_v == 0 ? id[0] : SweepWork::Derived::kMixed);
+  *cls = d->n == 0 ? SweepWork::Derived::kVapourOnly
+                   : (d->n == 1 && d->phi_v == 0 ? id[0] : SweepWork::Derived::kMixed);
 }
 }  // namespace
 
@@ -105,7 +107,8 @@ void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const P
   const PetscInt ps = w->plane_size, first = (p - b.gs[w->outer]) * w->plane_stride + w->tile_first;
   const PetscInt base = w->plane_base[p - b.gs[w->outer]];
   for (PetscInt off = 0; off < ps; ++off)
-    fill_one(g, m, u + (first + off) * dof, &w->ring[base + off], &w->ids[static_cast<size_t>(base + off) * w->nmax]);
+    fill_one(g, m, u + (first + off) * dof, &w->ring[base + off], &w->ids[static_cast<size_t>(base + off) * w->nmax],
+             &w->cls[base + off]);
 }
 
 namespace {
@@ -335,6 +338,9 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
     if (lb.lanes == kLanes) flush();
     return true;
   };
+  // The shortcut kind of every inner cell of the row being visited (visit_row, below): 0 visit,
+  // 1 vapour, 2 bulk.
+  std::vector<signed char> row_kind(static_cast<size_t>(b.xm[0]));
   // kLanes consecutive cells along x as one batch (a strip): the x rows of all lanes are one
   // gather of the kLanes + 4 cells c − 2 … c + kLanes + 1 into per-slot strips, read back as
   // shifted vectors, and every lane's list follows from the gathered values (a phase is listed
@@ -351,12 +357,8 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
     if (x.nan_cell && x.nan_ijk[1] == j && x.nan_ijk[2] == k && x.nan_ijk[0] >= i && x.nan_ijk[0] < i + kLanes)
       return false;
     const int nf = 2 * g.dim;
-    for (int l = 1; l < kLanes; ++l) {  // no shortcut cell (the visit's test, lane by lane)
-      const int c0 = w->ring[r0 + l].cls;
-      bool same = c0 != SweepWork::Derived::kMixed;
-      for (int q = 0; q < nf && same; ++q) same = w->ring[rn[q] + l].cls == c0;
-      if (same) return false;
-    }
+    for (int l = 1; l < kLanes; ++l)  // no shortcut cell (the row's test: the strip is inner)
+      if (row_kind[i - b.xs[0] + l] != 0) return false;
     flush();
     // flush leaves the empty slots a cell that listed fewer than 2 phases made (no lane uses
     // them); the strip starts from none, so that every slot is zeroed where it is made.
@@ -523,11 +525,11 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
         };
         // Shortcuts before any list: no cell of the stencil stores a grain (vapour only), or
         // all store the same one grain alone (bulk: φ = 1 throughout, only μ diffuses).
-        {
+        if (x.shortcuts) {
           const SweepWork::Derived& d0 = w->ring[r0];
-          const int c0 = d0.cls;
+          const int c0 = w->cls[r0];
           bool same = c0 != SweepWork::Derived::kMixed;
-          for (int q = 0; q < f.count && same; ++q) same = w->ring[rn[q]].cls == c0;
+          for (int q = 0; q < f.count && same; ++q) same = w->cls[rn[q]] == c0;
           const bool empty = same && c0 == SweepWork::Derived::kVapourOnly, bulk = same && c0 >= 0;
           if (empty || bulk) {
             CellRates cr;
@@ -680,7 +682,56 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
         }
         hand_over(cr);
   };
-  PetscCall(for_each_owned_cell(g, m, u, b, w, visit));
+  // A row at once: the shortcut test of its inner cells on the ring's classes (contiguous ints,
+  // one branch-free loop), its vapour and bulk cells handed over as the visit would (the same
+  // kinds and rates, to the bit) without a visit each, the other cells visited. Most cells of
+  // a packing are shortcut cells (63 % of the fresh 212's).
+  auto visit_row = [&](PetscInt j, PetscInt k, PetscInt c_first) {
+    const PetscInt i0 = b.xs[0], n0 = b.xm[0];
+    const bool inner_row = j > 0 && j < g.N[1] - 1 && (g.dim == 2 || (k > 0 && k < g.N[2] - 1));
+    // The first and last cells along x are no inner cells (their faces: the visit's faces()).
+    const PetscInt ia = std::max<PetscInt>(i0, 1) - i0, ib = std::min<PetscInt>(i0 + n0, g.N[0] - 1) - i0;
+    if (!inner_row || ia >= ib || !x.shortcuts) {
+      if (!x.shortcuts) std::fill(row_kind.begin(), row_kind.end(), 0);  // the strips' test reads it
+      for (PetscInt a = 0; a < n0; ++a) visit(i0 + a, j, k, c_first + a);
+      return;
+    }
+    // The ring slots of the row's first cell and its face neighbours (the visit's rn; 2D: the
+    // cell itself for the third axis, which then compares equal).
+    const PetscInt r0 = w->ring_index(c_first), in_plane = r0 - w->plane_base[w->cur_plane];
+    PetscInt rn[6] = {r0, r0, r0, r0, r0, r0};
+    for (int d = 0; d < g.dim; ++d) {
+      const PetscInt e = st.stride(d);
+      rn[2 * d] = d == od ? w->plane_base[w->cur_plane - 1] + in_plane : r0 - e;
+      rn[2 * d + 1] = d == od ? w->plane_base[w->cur_plane + 1] + in_plane : r0 + e;
+    }
+    const int* cl = w->cls.data();
+    for (PetscInt a = ia; a < ib; ++a) {
+      const int c0 = cl[r0 + a];
+      const bool same = (c0 != SweepWork::Derived::kMixed) & (cl[rn[0] + a] == c0) & (cl[rn[1] + a] == c0) &
+                        (cl[rn[2] + a] == c0) & (cl[rn[3] + a] == c0) & (cl[rn[4] + a] == c0) &
+                        (cl[rn[5] + a] == c0);
+      row_kind[a] = static_cast<signed char>(same ? (c0 == SweepWork::Derived::kVapourOnly ? 1 : 2) : 0);
+    }
+    const int nf = 2 * g.dim;
+    const bool nan_row = x.nan_cell && x.nan_ijk[1] == j && x.nan_ijk[2] == k;
+    for (PetscInt a = 0; a < n0; ++a) {
+      const PetscInt i = i0 + a, c = c_first + a;
+      if (a < ia || a >= ib || row_kind[a] == 0 || strip_skip > 0 || (nan_row && x.nan_ijk[0] == i)) {
+        visit(i, j, k, c);
+        continue;
+      }
+      CellRates cr;
+      cr.kind = row_kind[a] == 1 ? CellKind::Vapour : CellKind::Bulk;
+      if (cr.kind == CellKind::Bulk && diffusion) {
+        PetscInt rl[6];
+        for (int q = 0; q < nf; ++q) rl[q] = rn[q] + a;
+        cr.dc = diffusion_rate(w->ring[r0 + a], rl, nf);
+      }
+      emit(b.oindex(i, j, k), c, cr);
+    }
+  };
+  PetscCall(for_each_owned_row(g, m, u, b, w, visit_row));
   flush();
   PetscCall(PetscLogFlops(flops));
   PetscFunctionReturn(0);

@@ -3,7 +3,8 @@ add_executable(pfsinter_unit unit/petsc_main.cpp unit/test_model.cpp unit/test_r
                unit/test_options.cpp
                unit/test_motion.cpp unit/test_phases.cpp
                unit/test_coordination.cpp unit/test_grid_fit.cpp unit/reference_mu_rate.cpp
-               unit/test_diffusion_substeps.cpp unit/test_interface_lanes.cpp)
+               unit/test_diffusion_substeps.cpp unit/test_interface_lanes.cpp
+               unit/test_sweep_shortcuts.cpp)
 target_link_libraries(pfsinter_unit PRIVATE pfsinter_lib GTest::gtest)
 add_test(NAME unit COMMAND pfsinter_unit)
 pfs_add_mpi_test(unit_2ranks 2 $<TARGET_FILE:pfsinter_unit>)

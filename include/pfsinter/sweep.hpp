@@ -44,10 +44,9 @@ class SweepWork {
     double phi_v = 0, mu = 0, mob = 0, hs = 0;
     double s1 = 0, s2 = 0;  // Σφ and Σ_{a<b} φ_aφ_b over the cell's phases (model::Sums)
     int n = 0;              // entries in use (their ids: ids[ring slot * nmax + k])
-    // What the sweep's shortcuts compare (sweep_fill_plane sets it): kVapourOnly (no entry),
-    // the id of the one grain a cell stores alone without vapour, or kMixed.
+    // What the sweep's shortcuts compare (cls, below): kVapourOnly (no entry), the id of the
+    // one grain a cell stores alone without vapour, or kMixed.
     static constexpr int kVapourOnly = -1, kMixed = -2;
-    int cls = kMixed;
   };
   // Sizes the ring for tiles of `rows` ghosted rows (3D: rows of y; 2D: the whole plane).
   void resize(const Grid& g, const Box& b, PetscInt rows);
@@ -57,6 +56,9 @@ class SweepWork {
   int outer = 1;  // the plane direction: y in 2D, z in 3D
   std::vector<Derived> ring;
   std::vector<int> ids;  // the decoded ids of every ring cell: decoded once per fill, not per read
+  // Every ring cell's class (Derived::kVapourOnly, the grain, kMixed; sweep_fill_plane sets
+  // it) in an array of its own, so that a row's shortcut test reads contiguous ints.
+  std::vector<int> cls;
   int nmax = 1;
   const int* ids_at(PetscInt r) const { return &ids[static_cast<size_t>(r) * nmax]; }
   // Grain `grain`'s value at ghosted cell c (its state uc), 0 where not stored.
@@ -135,16 +137,16 @@ void derive_stored(const Grid& g, const ModelParams& m, const PetscScalar* uc, S
 void sweep_fill_plane(const Grid& g, const Box& b, const ModelParams& m, const PetscScalar* u,
                       SweepWork* w, PetscInt p);
 
-// Visits every owned cell (i, j, k, ghosted index c) plane by plane with the ring filled for
-// the planes within the stencil width: what every pass that needs neighbours' derived values
-// uses instead of a field-sized cache.
 // Ghosted rows per tile: the ring's planes of one tile and the state rows they read stay within
 // about 4 MiB of cache (a whole 3D plane of a 144² packing is 3.6 MB of state alone).
 PetscInt sweep_tile_rows(const Grid& g, const Box& b);
 
-template <class Fn>
-PetscErrorCode for_each_owned_cell(const Grid& g, const ModelParams& m, const PetscScalar* u,
-                                   const Box& b, SweepWork* w, Fn&& fn) {
+// Visits every owned row along x, row(j, k, ghosted index of its cell i = b.xs[0]), plane by
+// plane with the ring filled for the planes within the stencil width: what every pass that
+// needs neighbours' derived values uses instead of a field-sized cache.
+template <class RowFn>
+PetscErrorCode for_each_owned_row(const Grid& g, const ModelParams& m, const PetscScalar* u,
+                                   const Box& b, SweepWork* w, RowFn&& row) {
   PetscFunctionBeginUser;
   const int od = g.dim - 1, d1 = g.dim == 3 ? 1 : 2, sw = g.stencil_width;
   // 3D: tiles of rows along y (each with sw ghost rows either side) swept through all planes.
@@ -169,18 +171,28 @@ PetscErrorCode for_each_owned_cell(const Grid& g, const ModelParams& m, const Pe
       filled = need;
       w->cur_plane = static_cast<int>(ijk[od] - gfirst);
       w->cur_first = (ijk[od] - gfirst) * w->plane_stride + w->tile_first;
-      for (ijk[d1] = j0; ijk[d1] < j1; ++ijk[d1])
-        for (ijk[0] = b.xs[0]; ijk[0] < b.xs[0] + b.xm[0]; ++ijk[0])
-          fn(ijk[0], ijk[1], ijk[2], b.gindex(ijk[0], ijk[1], ijk[2]));
+      for (ijk[d1] = j0; ijk[d1] < j1; ++ijk[d1]) row(ijk[1], ijk[2], b.gindex(b.xs[0], ijk[1], ijk[2]));
     }
   }
   PetscFunctionReturn(0);
 }
 
+// The same cell by cell: fn(i, j, k, ghosted index c).
+template <class Fn>
+PetscErrorCode for_each_owned_cell(const Grid& g, const ModelParams& m, const PetscScalar* u,
+                                   const Box& b, SweepWork* w, Fn&& fn) {
+  return for_each_owned_row(g, m, u, b, w, [&](PetscInt j, PetscInt k, PetscInt c0) {
+    for (PetscInt i = b.xs[0]; i < b.xs[0] + b.xm[0]; ++i) fn(i, j, k, c0 + (i - b.xs[0]));
+  });
+}
+
 // Extra terms of a sweep: the NaN of -test_nan_step at one global cell (i, j, k) of c's rate.
+// Without `shortcuts` every vapour and bulk cell takes the general path: the reference the
+// unit tests compare the shortcuts with (the same rates, to the bit).
 struct SweepExtras {
   bool nan_cell = false;
   PetscInt nan_ijk[3] = {0, 0, 0};
+  bool shortcuts = true;
 };
 
 // dU/dt of the ghosted state Uloc into the global vector F (every stored value and c of every

@@ -13,6 +13,7 @@
 #include "pfsinter/stable_step.hpp"
 #include "pfsinter/sweep.hpp"
 #include "row_grid.hpp"
+#include "sphere_box.hpp"
 
 using namespace pfs;
 
@@ -159,27 +160,8 @@ TEST(DiffusionSubsteps, TheFusedStepsStartIsItsNewStatesOwn) {
   DMCreateGlobalVector(g.da, &U);
   DMCreateLocalVector(g.da, &Ul);
   ModelParams m;
-  const double centre[3][3] = {{6, 8, 8}, {17, 8, 8}, {11.5, 8, 13}}, radius[3] = {6, 6, 3};
-  PetscScalar* u;
-  VecGetArray(U, &u);
+  fill_sphere_box(g, U);
   const int dof = g.dof();
-  for (PetscInt k = 0; k < n[2]; ++k)
-    for (PetscInt j = 0; j < n[1]; ++j)
-      for (PetscInt i = 0; i < n[0]; ++i) {
-        double v[3], sum = 0;
-        int ids[3], ns = 0;
-        for (int a = 0; a < 3; ++a) {
-          const double d = std::sqrt((i - centre[a][0]) * (i - centre[a][0]) + (j - centre[a][1]) * (j - centre[a][1]) +
-                                     (k - centre[a][2]) * (k - centre[a][2]));
-          const double p = std::min(1.0, std::max(0.0, 0.5 - (d - radius[a]) / 3.0));  // 1 inside
-          if (p > 1e-3) ids[ns] = a, v[ns++] = p, sum += p;
-        }
-        for (int e = 0; e < ns && sum > 1; ++e) v[e] /= sum;  // on the simplex
-        PetscScalar* cell = u + ((k * n[1] + j) * n[0] + i) * dof;
-        write_cell(g, cell, ids, v, ns);
-        cell[g.conc()] = (sum > 1 ? 1.0 : sum) * (1.0 + 0.01 * std::sin(0.9 * i + 0.4 * j));
-      }
-  VecRestoreArray(U, &u);
   for (const int config : {0, 1, 2, 3}) {  // strips on / off, with the diffusion of c or without
     const bool strips = config < 2, diffusion = config % 2 == 0;
     m.sweep_strips = strips;

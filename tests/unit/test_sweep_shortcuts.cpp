@@ -1,0 +1,96 @@
+// The sweep's shortcuts (sweep.cpp: a row's vapour and bulk cells classified at once on the
+// ring's classes) give every cell the rates the general path gives it, to the bit.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "pfsinter/advection.hpp"
+#include "pfsinter/sweep.hpp"
+#include "sphere_box.hpp"
+
+using namespace pfs;
+
+namespace {
+
+// The fused step from the box's state, with the shortcuts or without: the new state, the new
+// M and μ (NewStateFields) and the reductions.
+struct Result {
+  std::vector<double> state, mob, mu;
+  StepReductions red;
+  double lanes = 0;
+};
+Result step(const Grid& g, Vec U0, const ModelParams& m, const AdvectionField* adv, bool shortcuts) {
+  Result res;
+  Vec U, Ul;
+  VecDuplicate(U0, &U);
+  VecCopy(U0, U);
+  DMCreateLocalVector(g.da, &Ul);
+  DMGlobalToLocal(g.da, U, INSERT_VALUES, Ul);
+  PetscInt n;
+  VecGetLocalSize(U, &n);
+  const size_t cells = static_cast<size_t>(n / g.dof());
+  res.mob.assign(cells, -1.0), res.mu.assign(cells, -1.0);
+  NewStateFields fields;
+  fields.mob = res.mob.data(), fields.mu = res.mu.data();
+  SweepExtras x;
+  x.shortcuts = shortcuts;
+  SweepWork w;
+  EXPECT_EQ(fused_euler_step(g, m, Ul, U, 1e-4, &w, adv, x, &res.red, true, fields), 0);
+  res.lanes = w.lane_cells;
+  const PetscScalar* u;
+  VecGetArrayRead(U, &u);
+  res.state.assign(u, u + n);
+  VecRestoreArrayRead(U, &u);
+  VecDestroy(&Ul);
+  VecDestroy(&U);
+  return res;
+}
+
+}  // namespace
+
+// 2D and 3D boxes of touching spheres (vapour, bulk and interface cells next to each other
+// along every axis), without and with advection (the rows ±2), in strips and cell by cell.
+TEST(SweepShortcuts, EveryCellGetsTheGeneralPathsRates) {
+  for (const int dim : {2, 3}) {
+    Grid g;
+    const PetscInt n[3] = {24, 16, dim == 3 ? 16 : 1};
+    ASSERT_EQ(grid_create(PETSC_COMM_SELF, dim, n, 3, 3, 0.25, 2, &g), 0);
+    Vec U;
+    DMCreateGlobalVector(g.da, &U);
+    fill_sphere_box(g, U);
+    AdvectionField adv;
+    adv.active = true;
+    adv.velocity = {{0.3, -0.2, 0.1}, {-0.3, 0.1, 0.2}, {0.05, 0.2, -0.4}};
+    for (const bool advect : {false, true})
+      for (const bool strips : {true, false}) {
+        ModelParams m;
+        m.sweep_strips = strips;
+        const Result a = step(g, U, m, advect ? &adv : nullptr, true);
+        const Result b = step(g, U, m, advect ? &adv : nullptr, false);
+        SCOPED_TRACE(testing::Message() << dim << "D, advect " << advect << ", strips " << strips);
+        EXPECT_GT(a.lanes, 8.0) << "the box must fill lane batches";
+        ASSERT_EQ(a.state.size(), b.state.size());
+        const int dof = g.dof();
+        int vapour = 0, bulk = 0, changed = 0;
+        for (size_t q = 0; q < a.state.size(); ++q) {
+          EXPECT_EQ(a.state[q], b.state[q]) << "cell " << q / dof << " dof " << q % dof;
+          changed += a.state[q] != 0;
+        }
+        for (size_t o = 0; o < a.mob.size(); ++o) {
+          EXPECT_EQ(a.mob[o], b.mob[o]) << "cell " << o;
+          EXPECT_EQ(a.mu[o], b.mu[o]) << "cell " << o;
+          vapour += a.mob[o] == 0;
+          bulk += a.state[o * dof + 1] == 0 && a.state[o * dof] == 1.0;
+        }
+        const int least = dim == 3 ? 100 : 20;
+        EXPECT_GT(vapour, least) << "vapour cells";
+        EXPECT_GT(bulk, least) << "bulk cells";
+        EXPECT_GT(changed, least);
+        EXPECT_EQ(a.red.max_mob_over_chi, b.red.max_mob_over_chi);
+        EXPECT_EQ(a.red.min_tau_over_gamma, b.red.min_tau_over_gamma);
+        EXPECT_EQ(a.red.max_violation, b.red.max_violation);
+      }
+    VecDestroy(&U);
+    grid_destroy(&g);
+  }
+}
