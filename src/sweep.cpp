@@ -380,7 +380,8 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
     // One walk over each cell: the phases positive at some lane's 7 cells get slots (`make`:
     // the x strip's c − 1 … c + kLanes, the other axes' ±1 rows), then the ±2 cells (advecting)
     // put their entries in the slots there are. φ_V goes to xs_pv / pv_yz until the vapour's
-    // slot is known.
+    // slot is known. mark_gather's loop is the same walk with the listed bits: one shared walk
+    // made the fields 2–4 % slower in each form tried (docs/performance.md), so both stay.
     bool ok = true;
     auto walk = [&](PetscInt r, PetscInt cc, bool make, double* to, int stride_to) {
       const SweepWork::Derived& d = w->ring[r];
