@@ -128,10 +128,12 @@ struct CellRates {
 // The sweep: planes of derived values filled ahead, every owned cell's rates handed to emit.
 // Every owned cell's rates go to emit(o, c, CellRates); a full batch of interface cells in lanes
 // goes to emit_batch(batch, o[], c[], emit_lane), which may hand lane l to emit by emit_lane(l).
+// Without `emit_vapour` the consumer leaves a vapour cell as it is, and the row's vapour
+// shortcut cells are not handed over (the others still are).
 template <class Emit, class EmitBatch>
 PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, SweepWork* w,
-                     const AdvectionField* adv, bool diffusion, const SweepExtras& x, Emit&& emit,
-                     EmitBatch&& emit_batch) {
+                     const AdvectionField* adv, bool diffusion, const SweepExtras& x, bool emit_vapour,
+                     Emit&& emit, EmitBatch&& emit_batch) {
   PetscFunctionBeginUser;
   Box b;
   PetscCall(grid_box(g, &b));
@@ -722,6 +724,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
         visit(i, j, k, c);
         continue;
       }
+      if (row_kind[a] == 1 && !emit_vapour) continue;
       CellRates cr;
       cr.kind = row_kind[a] == 1 ? CellKind::Vapour : CellKind::Bulk;
       if (cr.kind == CellKind::Bulk && diffusion) {
@@ -795,7 +798,7 @@ PetscErrorCode rhs_sweep(const Grid& g, const ModelParams& m, Vec Uloc, Vec F, S
   auto each_lane = [](const LaneBatch& lb, const PetscInt*, const PetscInt*, auto& emit_lane) {
     for (int l = 0; l < lb.lanes; ++l) emit_lane(l);
   };
-  PetscCall(sweep(g, m, u, w, adv, diffusion, x, [&](PetscInt o, PetscInt c, const CellRates& cr) {
+  PetscCall(sweep(g, m, u, w, adv, diffusion, x, true, [&](PetscInt o, PetscInt c, const CellRates& cr) {
     PetscScalar* out = fa + o * dof;
     for (int e = 0; e < dof; ++e) out[e] = 0.0;  // the id words' rate is 0
     out[g.conc()] = cr.dc;
@@ -837,7 +840,8 @@ PetscErrorCode fused_euler_step(const Grid& g, const ModelParams& m, Vec Uloc, V
     derive_entries(g, m, cell, nz, &d, nullptr);
     fields.mob[o] = d.mob, fields.mu[o] = d.mu;
   };
-  PetscCall(sweep(g, m, u, w, adv, diffusion, x, [&](PetscInt o, PetscInt c, const CellRates& cr) {
+  // A vapour cell keeps its state: it is handed over only where its M and μ are written.
+  PetscCall(sweep(g, m, u, w, adv, diffusion, x, keep, [&](PetscInt o, PetscInt c, const CellRates& cr) {
     PetscScalar* cell = un + o * dof;
     const double* old = u + c * dof;
     if (cr.kind == CellKind::Vapour) {  // nothing changes, M = 0: the ring's values are the new state's

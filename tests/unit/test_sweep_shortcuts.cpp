@@ -13,13 +13,15 @@ using namespace pfs;
 namespace {
 
 // The fused step from the box's state, with the shortcuts or without: the new state, the new
-// M and μ (NewStateFields) and the reductions.
+// M and μ (NewStateFields, where `start`: the vapour cells are then handed over) and the
+// reductions.
 struct Result {
   std::vector<double> state, mob, mu;
   StepReductions red;
   double lanes = 0;
 };
-Result step(const Grid& g, Vec U0, const ModelParams& m, const AdvectionField* adv, bool shortcuts) {
+Result step(const Grid& g, Vec U0, const ModelParams& m, const AdvectionField* adv, bool shortcuts,
+            bool start) {
   Result res;
   Vec U, Ul;
   VecDuplicate(U0, &U);
@@ -31,7 +33,7 @@ Result step(const Grid& g, Vec U0, const ModelParams& m, const AdvectionField* a
   const size_t cells = static_cast<size_t>(n / g.dof());
   res.mob.assign(cells, -1.0), res.mu.assign(cells, -1.0);
   NewStateFields fields;
-  fields.mob = res.mob.data(), fields.mu = res.mu.data();
+  if (start) fields.mob = res.mob.data(), fields.mu = res.mu.data();
   SweepExtras x;
   x.shortcuts = shortcuts;
   SweepWork w;
@@ -49,7 +51,8 @@ Result step(const Grid& g, Vec U0, const ModelParams& m, const AdvectionField* a
 }  // namespace
 
 // 2D and 3D boxes of touching spheres (vapour, bulk and interface cells next to each other
-// along every axis), without and with advection (the rows ±2), in strips and cell by cell.
+// along every axis), without and with advection (the rows ±2), in strips and cell by cell, with
+// the substeps' start written or not.
 TEST(SweepShortcuts, EveryCellGetsTheGeneralPathsRates) {
   for (const int dim : {2, 3}) {
     Grid g;
@@ -61,35 +64,45 @@ TEST(SweepShortcuts, EveryCellGetsTheGeneralPathsRates) {
     AdvectionField adv;
     adv.active = true;
     adv.velocity = {{0.3, -0.2, 0.1}, {-0.3, 0.1, 0.2}, {0.05, 0.2, -0.4}};
-    for (const bool advect : {false, true})
-      for (const bool strips : {true, false}) {
-        ModelParams m;
-        m.sweep_strips = strips;
-        const Result a = step(g, U, m, advect ? &adv : nullptr, true);
-        const Result b = step(g, U, m, advect ? &adv : nullptr, false);
-        SCOPED_TRACE(testing::Message() << dim << "D, advect " << advect << ", strips " << strips);
-        EXPECT_GT(a.lanes, 8.0) << "the box must fill lane batches";
-        ASSERT_EQ(a.state.size(), b.state.size());
-        const int dof = g.dof();
-        int vapour = 0, bulk = 0, changed = 0;
-        for (size_t q = 0; q < a.state.size(); ++q) {
-          EXPECT_EQ(a.state[q], b.state[q]) << "cell " << q / dof << " dof " << q % dof;
-          changed += a.state[q] != 0;
-        }
-        for (size_t o = 0; o < a.mob.size(); ++o) {
-          EXPECT_EQ(a.mob[o], b.mob[o]) << "cell " << o;
-          EXPECT_EQ(a.mu[o], b.mu[o]) << "cell " << o;
-          vapour += a.mob[o] == 0;
-          bulk += a.state[o * dof + 1] == 0 && a.state[o * dof] == 1.0;
-        }
-        const int least = dim == 3 ? 100 : 20;
-        EXPECT_GT(vapour, least) << "vapour cells";
-        EXPECT_GT(bulk, least) << "bulk cells";
-        EXPECT_GT(changed, least);
-        EXPECT_EQ(a.red.max_mob_over_chi, b.red.max_mob_over_chi);
-        EXPECT_EQ(a.red.min_tau_over_gamma, b.red.min_tau_over_gamma);
-        EXPECT_EQ(a.red.max_violation, b.red.max_violation);
+    std::vector<double> u0;  // the state before the step
+    {
+      const PetscScalar* u;
+      PetscInt nu;
+      VecGetLocalSize(U, &nu);
+      VecGetArrayRead(U, &u);
+      u0.assign(u, u + nu);
+      VecRestoreArrayRead(U, &u);
+    }
+    for (const int config : {0, 1, 2, 3, 4}) {
+      const bool advect = config % 2 == 1, strips = config < 2 || config == 4, start = config < 4;
+      ModelParams m;
+      m.sweep_strips = strips;
+      const Result a = step(g, U, m, advect ? &adv : nullptr, true, start);
+      const Result b = step(g, U, m, advect ? &adv : nullptr, false, start);
+      SCOPED_TRACE(testing::Message() << dim << "D, advect " << advect << ", strips " << strips
+                                      << ", start " << start);
+      EXPECT_GT(a.lanes, 8.0) << "the box must fill lane batches";
+      ASSERT_EQ(a.state.size(), b.state.size());
+      const int dof = g.dof();
+      int vapour = 0, bulk = 0, changed = 0;
+      for (size_t q = 0; q < a.state.size(); ++q) {
+        EXPECT_EQ(a.state[q], b.state[q]) << "cell " << q / dof << " dof " << q % dof;
+        changed += a.state[q] != u0[q];
       }
+      for (size_t o = 0; o < a.mob.size(); ++o) {
+        EXPECT_EQ(a.mob[o], b.mob[o]) << "cell " << o;
+        EXPECT_EQ(a.mu[o], b.mu[o]) << "cell " << o;
+        vapour += a.state[o * dof] == 0;  // no entry stored
+        bulk += a.state[o * dof + 1] == 0 && a.state[o * dof] == 1.0;
+      }
+      const int least = dim == 3 ? 100 : 20;
+      EXPECT_GT(vapour, least) << "vapour cells";
+      EXPECT_GT(bulk, least) << "bulk cells";
+      EXPECT_GT(changed, least) << "values the step changed";
+      EXPECT_EQ(a.red.max_mob_over_chi, b.red.max_mob_over_chi);
+      EXPECT_EQ(a.red.min_tau_over_gamma, b.red.min_tau_over_gamma);
+      EXPECT_EQ(a.red.max_violation, b.red.max_violation);
+    }
     VecDestroy(&U);
     grid_destroy(&g);
   }
