@@ -1,6 +1,6 @@
 #!/bin/sh
 # The cost of a full explicit MDi step on a 3D packing (issue 13), and STREAM in the same run:
-#   bench/step.sh [BUILD] [BEFORE_BUILD] [PACKING] [STEPS]
+#   [ROUNDS=n] bench/step.sh [BUILD] [BEFORE_BUILD] [PACKING] [STEPS]
 # BUILD (default build) and, if given, BEFORE_BUILD (the code before a change, built the same
 # way) each run the packing (default data/packings/212particles.cloud, radius 8, MDi) for STEPS
 # steps (default 10) on 1 and 2 ranks. Per run: ns per cell and step for the field sweeps, the
@@ -42,9 +42,13 @@ one() {  # build label ranks [extra options]
             if (visits > 0) printf "  fields per interface cell %.0f ns (%.0f %% of the cells)", fields * np * 1e9 / visits, 100 * visits / (cells * steps);
             printf "\n" }'
 }
+# ROUNDS=n repeats each pair, after and before alternated: the machine's state can move a
+# build's time by 5 % from one call to the next, so only rounds of one call compare.
 for np in 1 2; do
-  one "$build" after "$np" ${AFTER_EXTRA:-}
-  [ -n "$before" ] && one "$before" before "$np"
+  for round in $(seq "${ROUNDS:-1}"); do
+    one "$build" after "$np" ${AFTER_EXTRA:-}
+    [ -n "$before" ] && one "$before" before "$np"
+  done
 done
 echo "== the fused step alone (DO), best of 10"
 "$build/pfsinter-bench" fused "$packing" 10
