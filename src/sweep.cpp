@@ -688,7 +688,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
   // A row at once: the shortcut test of its inner cells on the ring's classes (contiguous ints,
   // one branch-free loop), its vapour and bulk cells handed over as the visit would (the same
   // kinds and rates, to the bit) without a visit each, the other cells visited. Most cells of
-  // a packing are shortcut cells (63 % of the fresh 212's).
+  // a packing's box are shortcut cells (the fresh 212's: 60 % vapour, 1 % bulk).
   auto visit_row = [&](PetscInt j, PetscInt k, PetscInt c_first) {
     const PetscInt i0 = b.xs[0], n0 = b.xm[0];
     const bool inner_row = j > 0 && j < g.N[1] - 1 && (g.dim == 2 || (k > 0 && k < g.N[2] - 1));
