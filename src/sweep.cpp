@@ -517,8 +517,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
               rn[q] = r0 + delta;
           }
         }
-        // The hand-over of a cell's rates (with -test_nan_step's NaN): shared by the shortcuts
-        // and the rest.
+        // The hand-over of a cell's rates (with -test_nan_step's NaN).
         auto hand_over = [&](CellRates& cr) {
           if (x.nan_cell && i == x.nan_ijk[0] && j == x.nan_ijk[1] && k == x.nan_ijk[2]) {
             cr.dc = NAN;
@@ -526,22 +525,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
           }
           emit(b.oindex(i, j, k), c, cr);
         };
-        // Shortcuts before any list: no cell of the stencil stores a grain (vapour only), or
-        // all store the same one grain alone (bulk: φ = 1 throughout, only μ diffuses).
-        if (x.shortcuts) {
-          const SweepWork::Derived& d0 = w->ring[r0];
-          const int c0 = w->cls[r0];
-          bool same = c0 != SweepWork::Derived::kMixed;
-          for (int q = 0; q < f.count && same; ++q) same = w->cls[rn[q]] == c0;
-          const bool empty = same && c0 == SweepWork::Derived::kVapourOnly, bulk = same && c0 >= 0;
-          if (empty || bulk) {
-            CellRates cr;
-            cr.kind = empty ? CellKind::Vapour : CellKind::Bulk;
-            if (bulk && diffusion) cr.dc = diffusion_rate(d0, rn, f.count);
-            hand_over(cr);
-            return;
-          }
-        }
+        // visit_row hands the shortcut cells (vapour only, one grain alone) over itself.
         // An interior cell goes to the batch (interface_lanes.hpp) with no list of its own: its
         // phases (the vapour where any of the 7 cells holds it, the grains with a positive value
         // there) are marked in its lane of the batch's slots. Back to the list below where it
@@ -685,42 +669,62 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
         }
         hand_over(cr);
   };
-  // A row at once: the shortcut test of its inner cells on the ring's classes (contiguous ints,
-  // one branch-free loop), its vapour and bulk cells handed over as the visit would (the same
-  // kinds and rates, to the bit) without a visit each, the other cells visited. Most cells of
-  // a packing's box are shortcut cells (the fresh 212's: 60 % vapour, 1 % bulk).
+  // A row at once: the shortcut test of its cells on the ring's classes (contiguous ints, one
+  // branch-free loop): no cell of the stencil stores a grain (vapour only), or all store the
+  // same one grain alone (bulk: φ = 1 throughout, only μ diffuses). Its vapour and bulk cells
+  // are handed over without a visit, the other cells visited. Most cells of a packing's box
+  // are shortcut cells (the fresh 212's: 60 % vapour, 1 % bulk). A face off the domain is
+  // the cell itself: it compares equal and its diffusion flux is exactly 0, so the sum is the
+  // one over the faces there are, to the bit.
   auto visit_row = [&](PetscInt j, PetscInt k, PetscInt c_first) {
     const PetscInt i0 = b.xs[0], n0 = b.xm[0];
-    const bool inner_row = j > 0 && j < g.N[1] - 1 && (g.dim == 2 || (k > 0 && k < g.N[2] - 1));
-    // The first and last cells along x are no inner cells (their faces: the visit's faces()).
-    const PetscInt ia = std::max<PetscInt>(i0, 1) - i0, ib = std::min<PetscInt>(i0 + n0, g.N[0] - 1) - i0;
-    if (!inner_row || ia >= ib || !x.shortcuts) {
-      if (!x.shortcuts) std::fill(row_kind.begin(), row_kind.end(), 0);  // the strips' test reads it
+    if (!x.shortcuts) {
+      std::fill(row_kind.begin(), row_kind.end(), 0);  // the strips' test reads it
       for (PetscInt a = 0; a < n0; ++a) visit(i0 + a, j, k, c_first + a);
       return;
     }
-    // The ring slots of the row's first cell and its face neighbours (the visit's rn; 2D: the
-    // cell itself for the third axis, which then compares equal).
+    // The ring slots of the row's first cell and of its face neighbours along y and z (the
+    // visit's rn); along x the next slots, but the cell itself at the domain's first and last.
     const PetscInt r0 = w->ring_index(c_first), in_plane = r0 - w->plane_base[w->cur_plane];
-    PetscInt rn[6] = {r0, r0, r0, r0, r0, r0};
-    for (int d = 0; d < g.dim; ++d) {
+    const PetscInt jk[3] = {0, j, k};
+    PetscInt rn[6] = {r0 - 1, r0 + 1, r0, r0, r0, r0};
+    for (int d = 1; d < g.dim; ++d) {
       const PetscInt e = st.stride(d);
-      rn[2 * d] = d == od ? w->plane_base[w->cur_plane - 1] + in_plane : r0 - e;
-      rn[2 * d + 1] = d == od ? w->plane_base[w->cur_plane + 1] + in_plane : r0 + e;
+      if (jk[d] > 0) rn[2 * d] = d == od ? w->plane_base[w->cur_plane - 1] + in_plane : r0 - e;
+      if (jk[d] < g.N[d] - 1) rn[2 * d + 1] = d == od ? w->plane_base[w->cur_plane + 1] + in_plane : r0 + e;
     }
+    const PetscInt ia = std::max<PetscInt>(i0, 1) - i0, ib = std::min<PetscInt>(i0 + n0, g.N[0] - 1) - i0;
+    auto slots_of = [&](PetscInt a, PetscInt* rl) {  // cell a's 6 face slots
+      for (int q = 0; q < 6; ++q) rl[q] = rn[q] + a;
+      if (a < ia) rl[0] = r0 + a;
+      if (a >= ib) rl[1] = r0 + a;
+    };
     const int* cl = w->cls.data();
+    auto kind = [&](int c0, bool same) {
+      return static_cast<signed char>(same ? (c0 == SweepWork::Derived::kVapourOnly ? 1 : 2) : 0);
+    };
     for (PetscInt a = ia; a < ib; ++a) {
       const int c0 = cl[r0 + a];
       const bool same = (c0 != SweepWork::Derived::kMixed) & (cl[rn[0] + a] == c0) & (cl[rn[1] + a] == c0) &
                         (cl[rn[2] + a] == c0) & (cl[rn[3] + a] == c0) & (cl[rn[4] + a] == c0) &
                         (cl[rn[5] + a] == c0);
-      row_kind[a] = static_cast<signed char>(same ? (c0 == SweepWork::Derived::kVapourOnly ? 1 : 2) : 0);
+      row_kind[a] = kind(c0, same);
     }
+    auto end_cell = [&](PetscInt a) {  // the domain's first or last cell along x
+      PetscInt rl[6];
+      slots_of(a, rl);
+      const int c0 = cl[r0 + a];
+      bool same = c0 != SweepWork::Derived::kMixed;
+      for (int q = 0; q < 6; ++q) same = same && cl[rl[q]] == c0;
+      row_kind[a] = kind(c0, same);
+    };
+    for (PetscInt a = 0; a < std::min(ia, n0); ++a) end_cell(a);
+    for (PetscInt a = std::max(ia, ib); a < n0; ++a) end_cell(a);
     const int nf = 2 * g.dim;
     const bool nan_row = x.nan_cell && x.nan_ijk[1] == j && x.nan_ijk[2] == k;
     for (PetscInt a = 0; a < n0; ++a) {
       const PetscInt i = i0 + a, c = c_first + a;
-      if (a < ia || a >= ib || row_kind[a] == 0 || strip_skip > 0 || (nan_row && x.nan_ijk[0] == i)) {
+      if (row_kind[a] == 0 || strip_skip > 0 || (nan_row && x.nan_ijk[0] == i)) {
         visit(i, j, k, c);
         continue;
       }
@@ -729,7 +733,7 @@ PetscErrorCode sweep(const Grid& g, const ModelParams& m, const PetscScalar* u, 
       cr.kind = row_kind[a] == 1 ? CellKind::Vapour : CellKind::Bulk;
       if (cr.kind == CellKind::Bulk && diffusion) {
         PetscInt rl[6];
-        for (int q = 0; q < nf; ++q) rl[q] = rn[q] + a;
+        slots_of(a, rl);
         cr.dc = diffusion_rate(w->ring[r0 + a], rl, nf);
       }
       emit(b.oindex(i, j, k), c, cr);

@@ -11,10 +11,13 @@
 
 // Grains 0 and 1 touching along x, grain 2 at their neck (3D: above it in z; 2D: in y), with a
 // linear profile 3 cells wide, projected on the simplex; c = the solid share times a ripple, so
-// that μ diffuses. U is g's global vector on PETSC_COMM_SELF.
-inline void fill_sphere_box(const pfs::Grid& g, Vec U) {
-  const double centre[3][3] = {{6, 8, 8}, {17, 8, 8}, {11.5, g.dim == 3 ? 8.0 : 13.0, 13}},
-               radius[3] = {6, 6, 3};
+// that μ diffuses. All centres moved by `shift` (cells), e.g. so that a grain's bulk meets the
+// domain's faces. U is g's global vector on PETSC_COMM_SELF.
+inline void fill_sphere_box(const pfs::Grid& g, Vec U, const double shift[3] = nullptr) {
+  double centre[3][3] = {{6, 8, 8}, {17, 8, 8}, {11.5, g.dim == 3 ? 8.0 : 13.0, 13}};
+  const double radius[3] = {6, 6, 3};
+  for (int a = 0; a < 3 && shift; ++a)
+    for (int d = 0; d < 3; ++d) centre[a][d] += shift[d];
   PetscScalar* u;
   VecGetArray(U, &u);
   const int dof = g.dof();
